@@ -1,0 +1,91 @@
+#pragma once
+/// @file A ground probabilistic logic program: the value type the logic
+/// engine produces and every inference backend consumes (ProbLog2's
+/// LogicFormula in spirit). Acyclic: cycles are broken by the engine.
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace semap::logic {
+
+/// A literal of the ground program: node index + 1, negated when negative.
+/// 0 is never a valid literal.
+using Literal = int32_t;
+inline Literal positive(int32_t nodeIndex) { return nodeIndex + 1; }
+inline int32_t nodeOf(Literal l) { return (l > 0 ? l : -l) - 1; }
+inline bool isNegated(Literal l) { return l < 0; }
+
+/// A probabilistic fact (or one head of an annotated disjunction).
+struct ProbabilisticFact {
+  std::string name;    ///< the ground atom, e.g. "at(cocacola,kitchen_table)"
+  double probability;  ///< P(fact)
+  int group = -1;      ///< index of its ChoiceGroup, -1 for an independent fact
+};
+
+/// The heads of one grounding of an annotated disjunction: at most one of its
+/// facts is true; fact i with probability p_i, none with 1 - sum p_i.
+struct ChoiceGroup {
+  std::string name;        ///< for messages, e.g. the AD's source clause
+  std::vector<int> facts;  ///< indices into GroundProgram::facts
+};
+
+struct GroundNode {
+  enum class Kind : uint8_t { True, Fact, And, Or };
+  Kind kind = Kind::True;
+  std::vector<Literal> children;  ///< And/Or: literals of earlier nodes only
+  int fact = -1;                  ///< Fact: index into GroundProgram::facts
+  std::string name;               ///< the derived atom, when the node stands for one
+};
+
+struct Query {
+  std::string name;  ///< the ground atom as ProbLog prints it
+  Literal literal;   ///< its formula; -1 * true node for an atom that cannot hold
+};
+
+struct EvidenceItem {
+  Literal literal;
+  bool value = true;
+};
+
+struct ProbabilityUpdate {
+  int fact;            ///< index into GroundProgram::facts
+  double probability;  ///< new P(fact); a group's facts must still sum to <= 1
+};
+
+/// The relevant ground program of a set of queries and evidence.
+/// Invariants (checked by validate()): node 0 is True; children of node i are
+/// literals of nodes < i; each fact has exactly one Fact node; group facts sum
+/// to at most 1 (+1e-9).
+struct GroundProgram {
+  std::vector<GroundNode> nodes;
+  std::vector<ProbabilisticFact> facts;
+  std::vector<ChoiceGroup> groups;
+  std::vector<Query> queries;
+  std::vector<EvidenceItem> evidence;
+
+  GroundProgram();
+  static Literal trueLiteral() { return 1; }
+  static Literal falseLiteral() { return -1; }
+
+  /// Appends a Fact node for a new probabilistic fact; returns its literal.
+  Literal addFact(std::string name, double probability, int group = -1);
+  /// Appends an And/Or node over existing literals; returns its literal.
+  /// Simplifies: empty And = true, empty Or = false, a single child = itself.
+  Literal addAnd(std::vector<Literal> children, std::string name = {});
+  Literal addOr(std::vector<Literal> children, std::string name = {});
+  /// Starts a new annotated-disjunction group; returns its index.
+  int addGroup(std::string name);
+  /// The literal of fact i's node.
+  Literal factLiteral(int fact) const;
+
+  /// Throws ModelError describing the first broken invariant.
+  void validate() const;
+  /// A readable dump (one node per line), for debugging and golden tests.
+  void print(std::ostream& out) const;
+
+  std::vector<Literal> factNodes_;  ///< fact index -> its literal (kept by addFact)
+};
+
+}  // namespace semap::logic

@@ -1,0 +1,19 @@
+#pragma once
+/// @file The Partitioner category: split a world into the partitions, each
+/// solved as one POMDP-IR.
+
+#include <vector>
+
+#include "semap/plugin/plugin.hpp"
+#include "semap/world/world_model.hpp"
+
+namespace semap {
+
+class Partitioner : public Plugin {
+ public:
+  /// Every placement must end up in exactly one partition; the kernel checks
+  /// this and refuses a result that breaks it.
+  virtual std::vector<world::Partition> partition(const world::WorldModel& world) = 0;
+};
+
+}  // namespace semap

@@ -1,0 +1,48 @@
+#pragma once
+/// @file The Solver category: anytime point-based POMDP solvers.
+
+#include <functional>
+#include <optional>
+
+#include "semap/plugin/plugin.hpp"
+#include "semap/pomdp/model.hpp"
+#include "semap/pomdp/policy.hpp"
+#include "semap/pomdp/termination.hpp"
+
+namespace semap {
+
+/// Progress reported during a solve (for terminals and traces).
+struct SolveProgress {
+  double seconds = 0;
+  int64_t iteration = 0;
+  double lowerBound = 0;
+  std::optional<double> upperBound;
+  size_t alphaVectors = 0;
+  size_t beliefs = 0;
+};
+
+/// What a solve produced. The policy is a kernel value type: nothing in it
+/// points into plugin code.
+struct SolveResult {
+  pomdp::SolveStatus status = pomdp::SolveStatus::Failed;
+  pomdp::Policy policy;
+  double lowerBound = 0;             ///< value of the policy at the initial belief
+  std::optional<double> upperBound;  ///< if capabilities().upperBound
+  double seconds = 0;
+  int64_t iterations = 0;
+  std::string message;               ///< why it failed, or a note
+};
+
+class Solver : public Plugin {
+ public:
+  using ProgressCallback = std::function<void(const SolveProgress&)>;
+
+  /// Solves `model` from `initialBelief` until `termination` says stop.
+  /// Must be anytime: on a time limit the best policy so far is returned.
+  /// Seeded from `seed` where the algorithm samples.
+  virtual SolveResult solve(const pomdp::Model& model, const pomdp::Vector& initialBelief,
+                            const pomdp::Termination& termination, uint64_t seed,
+                            const ProgressCallback& progress = {}) = 0;
+};
+
+}  // namespace semap

@@ -1,0 +1,130 @@
+#include "semap/core/diagnostics.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+namespace semap {
+
+std::string SourceLocation::str() const {
+  if (line <= 0) return file;
+  return file + ":" + std::to_string(line) + ":" + std::to_string(column);
+}
+
+SourceBuffer::SourceBuffer(std::string name, std::string text) : name_(std::move(name)), text_(std::move(text)) {
+  lineStarts_.push_back(0);
+  for (size_t i = 0; i < text_.size(); ++i)
+    if (text_[i] == '\n') lineStarts_.push_back(i + 1);
+}
+
+std::shared_ptr<const SourceBuffer> SourceBuffer::fromFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": read error");
+  return std::make_shared<SourceBuffer>(path, ss.str());
+}
+
+std::string SourceBuffer::line(int line) const {
+  if (line < 1 || static_cast<size_t>(line) > lineStarts_.size()) return {};
+  size_t begin = lineStarts_[line - 1];
+  size_t end = text_.find('\n', begin);
+  if (end == std::string::npos) end = text_.size();
+  if (end > begin && text_[end - 1] == '\r') --end;
+  return text_.substr(begin, end - begin);
+}
+
+void DiagnosticSink::report(Diagnostic d) {
+  if (d.severity == Severity::Error) ++errorCount_;
+  diagnostics_.push_back(std::move(d));
+}
+void DiagnosticSink::error(SourceLocation loc, std::string message, std::string hint) {
+  report({Severity::Error, std::move(loc), std::move(message), std::move(hint)});
+}
+void DiagnosticSink::warning(SourceLocation loc, std::string message, std::string hint) {
+  report({Severity::Warning, std::move(loc), std::move(message), std::move(hint)});
+}
+void DiagnosticSink::note(SourceLocation loc, std::string message) {
+  report({Severity::Note, std::move(loc), std::move(message), {}});
+}
+void DiagnosticSink::addSource(std::shared_ptr<const SourceBuffer> source) {
+  if (source) sources_.push_back(std::move(source));
+}
+
+static const char* severityName(Severity s) {
+  switch (s) {
+    case Severity::Note: return "note";
+    case Severity::Warning: return "warning";
+    case Severity::Error: return "error";
+  }
+  return "error";
+}
+
+void DiagnosticSink::render(std::ostream& out) const {
+  for (const auto& d : diagnostics_) {
+    out << d.location.str() << (d.location.file.empty() ? "" : ": ") << severityName(d.severity) << ": " << d.message
+        << "\n";
+    if (d.location.line > 0) {
+      auto it = std::find_if(sources_.begin(), sources_.end(),
+                             [&](const auto& s) { return s->name() == d.location.file; });
+      if (it != sources_.end()) {
+        std::string text = (*it)->line(d.location.line);
+        out << "  " << text << "\n  ";
+        int col = std::max(1, d.location.column);
+        for (int i = 1; i < col && i <= static_cast<int>(text.size()); ++i) out << (text[i - 1] == '\t' ? '\t' : ' ');
+        out << '^';
+        for (int i = 1; i < d.location.length; ++i) out << '~';
+        out << "\n";
+      }
+    }
+    if (!d.hint.empty()) out << "  hint: " << d.hint << "\n";
+  }
+}
+
+std::string DiagnosticSink::renderToString() const {
+  std::ostringstream ss;
+  render(ss);
+  return ss.str();
+}
+
+void DiagnosticSink::throwIfErrors() const {
+  if (hasErrors()) throw InputError(renderToString());
+}
+
+size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string closestMatch(const std::string& name, const std::vector<std::string>& candidates) {
+  std::string best;
+  size_t bestDistance = std::string::npos;
+  for (const auto& c : candidates) {
+    size_t d = editDistance(name, c);
+    if (d < bestDistance) {
+      bestDistance = d;
+      best = c;
+    }
+  }
+  // close enough to be a typo: at most a third of the longer name, and at least 1 edit allowed
+  size_t limit = std::max<size_t>(1, std::max(name.size(), best.size()) / 3);
+  if (best.empty() || bestDistance > limit) return {};
+  return best;
+}
+
+std::string didYouMean(const std::string& name, const std::vector<std::string>& candidates) {
+  std::string m = closestMatch(name, candidates);
+  return m.empty() ? std::string() : "did you mean '" + m + "'?";
+}
+
+}  // namespace semap

@@ -1,0 +1,13 @@
+# The `semap` program: one file per group of subcommands (cmd_<area>.cpp).
+file(GLOB semap_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/semap/*.cpp)
+add_executable(semap ${semap_cli_sources})
+target_link_libraries(semap PRIVATE semap_kernel semap_warnings CLI11::CLI11 PkgConfig::TOMLPP)
+set_target_properties(semap PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS semap EXPORT semapTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Writes the JSON manifest beside a plugin at build time (see SemapPlugin.cmake).
+add_executable(semap-manifest manifest_main.cpp)
+target_link_libraries(semap-manifest PRIVATE semap_kernel semap_warnings)
+set_target_properties(semap-manifest PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+add_executable(semap::manifest ALIAS semap-manifest)
+install(TARGETS semap-manifest EXPORT semapTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,32 @@
+#pragma once
+// The `semap` program's subcommands, one registration function per area
+// (cmd_<area>.cpp). A subcommand is registered only when it works.
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace semap::cli {
+
+/// Options given before the subcommand, shared by all of them.
+struct GlobalOptions {
+  std::string logLevel = "warn";
+  int threads = 0;          ///< 0 = all cores, 1 = serial
+  uint64_t seed = 0;        ///< root seed; see seedGiven
+  bool seedGiven = false;
+  std::string configFile;   ///< --config FILE (TOML run config)
+  std::vector<std::string> overrides;  ///< --set key=value
+};
+
+/// Prints "seed: N" to stderr: every run says its root seed.
+void announceSeed(const GlobalOptions& options);
+
+void registerPluginCommands(CLI::App& app, GlobalOptions& options);
+void registerPomdpCommands(CLI::App& app, GlobalOptions& options);
+void registerLogicCommands(CLI::App& app, GlobalOptions& options);
+void registerDslCommands(CLI::App& app, GlobalOptions& options);
+void registerRunCommands(CLI::App& app, GlobalOptions& options);
+
+}  // namespace semap::cli

@@ -1,0 +1,64 @@
+// semap: the command-line front of the kernel.
+//
+// Exit codes (docs/exit-codes.md): 0 success, 1 bad input (a file, a config
+// value), 2 bad usage (command line), 3 plugin refused or failed, 4 internal error.
+
+#include <iostream>
+#include <random>
+
+#include "commands.hpp"
+#include "semap/core/error.hpp"
+#include "semap/core/log.hpp"
+#include "semap/core/parallel.hpp"
+#include "semap/core/version.hpp"
+
+namespace semap::cli {
+void announceSeed(const GlobalOptions& options) { std::cerr << "seed: " << options.seed << "\n"; }
+}  // namespace semap::cli
+
+int main(int argc, char** argv) {
+  using namespace semap;
+  CLI::App app{"semap: active semantic mapping with probabilistic logic and POMDP-IR"};
+  app.set_version_flag("--version", std::string("semap ") + SEMAP_VERSION_STRING);
+  app.require_subcommand(1);
+  cli::GlobalOptions options;
+  app.add_option("--log-level", options.logLevel, "trace, debug, info, warn, error or off")
+      ->capture_default_str();
+  app.add_option("--threads", options.threads, "worker threads (0 = all cores, 1 = serial)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  auto* seedOption = app.add_option("--seed", options.seed, "root random seed (printed in every run)");
+  app.add_option("--config", options.configFile, "run configuration (TOML)")->check(CLI::ExistingFile);
+  app.add_option("--set", options.overrides, "override a config value: key=value (repeatable)");
+  app.parse_complete_callback([&] {
+    log::setLevel(options.logLevel);
+    parallel::setThreads(options.threads);
+    options.seedGiven = seedOption->count() > 0;
+    if (!options.seedGiven) options.seed = std::random_device{}();
+  });
+
+  cli::registerPluginCommands(app, options);
+  cli::registerPomdpCommands(app, options);
+  cli::registerLogicCommands(app, options);
+  cli::registerDslCommands(app, options);
+  cli::registerRunCommands(app, options);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  } catch (const PluginError& e) {
+    std::cerr << "semap: error: " << e.what() << "\n";
+    return 3;
+  } catch (const InputError& e) {
+    std::cerr << e.what() << (std::string(e.what()).back() == '\n' ? "" : "\n");
+    return 1;
+  } catch (const Error& e) {
+    std::cerr << "semap: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "semap: internal error: " << e.what() << "\n";
+    return 4;
+  }
+  return 0;
+}

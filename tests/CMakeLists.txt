@@ -1,0 +1,41 @@
+# One GoogleTest executable per folder tests/<area>/ (all its *.cpp), unless
+# the folder has its own CMakeLists.txt. Tests run from the build tree and
+# find plugins in ${SEMAP_PLUGIN_BUILD_DIR}.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(SEMAP_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared CACHE PATH "the shared/ folder with benchmarks and ProbLog programs")
+
+function(semap_add_test_area area)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(semap_test_${area} ${sources})
+  target_link_libraries(semap_test_${area} PRIVATE semap_kernel semap_warnings GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(semap_test_${area} PRIVATE
+    SEMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SEMAP_SHARED_DIR="${SEMAP_SHARED_DIR}"
+    SEMAP_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    SEMAP_PLUGIN_DIR="${SEMAP_PLUGIN_BUILD_DIR}"
+    SEMAP_CLI="$<TARGET_FILE:semap>")
+  # the CLI and the plugins must be built before tests that run them
+  add_dependencies(semap_test_${area} semap)
+  if(TARGET semap_all_plugins)
+    add_dependencies(semap_test_${area} semap_all_plugins)
+  endif()
+  gtest_discover_tests(semap_test_${area} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "SEMAP_PLUGIN_PATH=${SEMAP_PLUGIN_BUILD_DIR}" TIMEOUT 600)
+endfunction()
+
+file(GLOB test_areas LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${test_areas})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(area ${dir} NAME)
+    if(EXISTS ${dir}/CMakeLists.txt)
+      add_subdirectory(${dir})
+    else()
+      semap_add_test_area(${area})
+    endif()
+  endif()
+endforeach()

@@ -1,0 +1,53 @@
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "semap/core/diagnostics.hpp"
+#include "semap/core/parallel.hpp"
+#include "semap/core/seeder.hpp"
+
+using namespace semap;
+
+TEST(Diagnostics, RendersLocationSourceLineAndCaret) {
+  DiagnosticSink sink;
+  sink.addSource(std::make_shared<SourceBuffer>("house.world", "room kitchen\nplacement tabel in kitchen\n"));
+  sink.error({"house.world", 2, 11, 5}, "unknown placement 'tabel'", "did you mean 'table'?");
+  std::string text = sink.renderToString();
+  EXPECT_NE(text.find("house.world:2:11: error: unknown placement 'tabel'"), std::string::npos) << text;
+  EXPECT_NE(text.find("  placement tabel in kitchen\n            ^~~~~\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("hint: did you mean 'table'?"), std::string::npos) << text;
+  EXPECT_TRUE(sink.hasErrors());
+  EXPECT_THROW(sink.throwIfErrors(), InputError);
+}
+
+TEST(Diagnostics, DidYouMeanOnlyForCloseNames) {
+  EXPECT_EQ(closestMatch("sarsp", {"sarsop", "pbvi", "perseus"}), "sarsop");
+  EXPECT_EQ(closestMatch("xyz", {"sarsop", "pbvi", "perseus"}), "");
+  EXPECT_EQ(editDistance("kitten", "sitting"), 3u);
+}
+
+TEST(Seeder, NamedStreamsAreStableAndIndependent) {
+  Seeder a(42), b(42), c(43);
+  EXPECT_EQ(a.seedFor("simulator"), b.seedFor("simulator"));
+  EXPECT_NE(a.seedFor("simulator"), a.seedFor("solver"));
+  EXPECT_NE(a.seedFor("simulator"), c.seedFor("simulator"));
+  EXPECT_NE(a.seedFor("run", 0), a.seedFor("run", 1));
+  Rng r1 = a.stream("x"), r2 = b.stream("x");
+  EXPECT_EQ(r1(), r2());
+}
+
+TEST(Parallel, SerialAndParallelVisitEveryIndexOnce) {
+  for (int threads : {1, 2}) {
+    parallel::setThreads(threads);
+    std::vector<int> hits(1000, 0);
+    parallel::forEach(0, hits.size(), [&](size_t i) { hits[i]++; });
+    for (int h : hits) ASSERT_EQ(h, 1) << "threads=" << threads;
+  }
+  parallel::setThreads(0);
+}
+
+TEST(Parallel, ExceptionsReachTheCaller) {
+  parallel::setThreads(2);
+  EXPECT_THROW(parallel::forEach(0, 100, [](size_t i) { if (i == 57) throw Error("boom"); }), Error);
+  parallel::setThreads(0);
+}
