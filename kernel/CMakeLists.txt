@@ -1,7 +1,7 @@
 # The kernel: one shared library (libsemap.so) that the `semap` program and
 # every plugin link. It is assembled from one OBJECT library per area so that
 # an area can be compiled on its own (`--target semap_<area>_obj`).
-set(SEMAP_AREAS core plugin pomdp logic world dsl coordinate sim)
+set(SEMAP_AREAS core plugin pomdp logic world dsl compile coordinate sim)
 
 # Generated headers: version and build fingerprint.
 set(SEMAP_GENERATED_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/include)

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   cli::registerPomdpCommands(app, options);
   cli::registerLogicCommands(app, options);
   cli::registerDslCommands(app, options);
+  cli::registerCompileCommands(app, options);
   cli::registerRunCommands(app, options);
 
   try {
