@@ -1,0 +1,132 @@
+#pragma once
+/// @file The world compiler: a checked WorldModel becomes (a) a ProbLog
+/// program holding the knowledge and the global belief, and (b) one factored
+/// POMDP-IR per partition whose observation probabilities come from
+/// inference on that program (the paper's "POMDP generation").
+///
+/// Typical use (coordinator):
+///   compile::Compiler compiler(world, inferenceBackend);
+///   compile::GlobalBelief belief = compile::GlobalBelief::initial(world);
+///   for (auto& p : partitions) compiled.push_back(compiler.compilePartition(p));
+///   ... b_n = compiled[n].projectBelief(belief, robotPlacement);          // Eq. 9
+///   ... posterior = compiler.posterior(belief, observations);            // inference with evidence
+///
+/// Index conventions: placement and object indices are into the
+/// WorldModel's vectors; "local" values are a partition's.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "semap/plugin/inference.hpp"
+#include "semap/pomdp/model.hpp"
+#include "semap/world/world_model.hpp"
+
+namespace semap::compile {
+
+/// The knowledge layer's global belief (Eqs. 4–5): per object, a distribution
+/// over world.objects[i].placements (same order).
+struct GlobalBelief {
+  std::vector<std::vector<double>> perObject;
+  /// Uniform over each object's placements, or its prior when the world gives one.
+  static GlobalBelief initial(const world::WorldModel& world);
+  /// P(object i at global placement q) (0 when q is not in its domain).
+  double probability(const world::WorldModel& world, int object, int placement) const;
+};
+
+/// Eq. 10: every object's distribution moves towards uniform by exp(-lambda*t).
+void decay(GlobalBelief& belief, double lambda, double elapsedSteps);
+
+/// One perception: the camera at `robotPlacement` answered yes/no for `object`.
+struct Observation {
+  int robotPlacement = -1;
+  int object = -1;
+  bool seen = false;
+};
+
+/// A domain action of a partition's POMDP.
+struct DomainAction {
+  enum class Kind { Move, Perceive, DoNothing, Grasp, Place };
+  Kind kind = Kind::DoNothing;
+  int waypoint = -1;  ///< Move: local waypoint index (into CompiledPartition::waypoints)
+  int object = -1;    ///< Grasp: global object index
+  std::string name;   ///< as in the model, e.g. "move_kitchen_table"
+};
+
+/// f_{n,i} of Eq. 8 for one object in one partition.
+struct ObjectProjection {
+  int object = -1;                   ///< global object index
+  std::vector<int> localPlacements;  ///< local value v -> global placement; value size() is `none`
+  int noneValue() const { return static_cast<int>(localPlacements.size()); }
+  int numValues() const { return noneValue() + 1; }
+  /// Local value of a global placement: its index, or noneValue() when outside.
+  int localOf(int globalPlacement) const;
+};
+
+/// One partition's generated POMDP-IR and how its indices map back to the world.
+/// State factors, in order: robot (over `waypoints`), then one per object in
+/// `objects`, then (task objective only) the gripper (0 = empty, 1 = holding
+/// the carried object). Flat state index: mixed radix, first factor most
+/// significant. Joint observation: one yes/no bit per object factor, bit k =
+/// object factor k (1 = yes).
+struct CompiledPartition {
+  world::Partition partition;
+  std::vector<int> waypoints;             ///< robot factor value -> global placement
+  std::vector<ObjectProjection> objects;  ///< the objects with a state factor here
+  std::vector<int> factorSizes;           ///< sizes of the state factors in order
+  bool hasGripper = false;
+  pomdp::Model model;                     ///< flat, with one IR factor per object
+  std::vector<DomainAction> actions;      ///< model action index -> meaning
+
+  /// Local waypoint of a global placement, -1 when outside the partition.
+  int localWaypoint(int globalPlacement) const;
+  int encodeState(const std::vector<int>& factorValues) const;
+  std::vector<int> decodeState(int state) const;
+  int encodeObservation(const std::vector<bool>& seenPerObjectFactor) const;
+  bool seen(int observation, int objectFactor) const { return (observation >> objectFactor) & 1; }
+
+  /// Eq. 9: this partition's flat belief from the global one, with the robot
+  /// known to be at local waypoint `robotWaypoint` (and the gripper state).
+  pomdp::Vector projectBelief(const world::WorldModel& world, const GlobalBelief& belief, int robotWaypoint,
+                              bool holding = false) const;
+  /// The marginal of object factor k (over its local values, none last) in a flat belief.
+  std::vector<double> objectMarginal(const pomdp::Vector& belief, int objectFactor) const;
+  /// Eq. 13: writes the partition's posterior marginal of object factor k back
+  /// into the global belief (placements inside take it directly; `none`
+  /// rescales the outside placements proportionally).
+  void liftMarginal(const world::WorldModel& world, GlobalBelief& belief, int objectFactor,
+                    const std::vector<double>& localMarginal) const;
+};
+
+/// Compiles a world; holds the inference backend used for every query.
+class Compiler {
+ public:
+  Compiler(const world::WorldModel& world, std::shared_ptr<InferenceBackend> backend);
+
+  /// The whole knowledge base as ProbLog text that ProbLog2 accepts: rooms,
+  /// placements, distances, objects, one annotated disjunction per object over
+  /// its placements carrying `belief`, the sensor model as rules, the user's
+  /// clauses, and `observations` as evidence with queries for every
+  /// object's location.
+  std::string problogProgram(const GlobalBelief& belief, const std::vector<Observation>& observations = {}) const;
+
+  /// P(camera says yes for `object` | object at `placement`, robot at
+  /// `robotPlacement`), by inference on the program (cached).
+  double detectionProbability(int object, int placement, int robotPlacement);
+
+  /// The global posterior after `observations`, by inference on the program
+  /// with the observations as evidence (one event per observation).
+  GlobalBelief posterior(const GlobalBelief& prior, const std::vector<Observation>& observations);
+
+  /// The POMDP-IR of one partition (Eqs. 8–9 for the domains).
+  CompiledPartition compilePartition(const world::Partition& partition);
+
+  const world::WorldModel& world() const { return world_; }
+
+ private:
+  const world::WorldModel& world_;
+  std::shared_ptr<InferenceBackend> backend_;
+  std::vector<double> detectionCache_;  ///< [object][placement][robot], NaN = not computed
+};
+
+}  // namespace semap::compile
