@@ -1,0 +1,183 @@
+#pragma once
+/// @file Shared point-based machinery for alpha-vector solvers (PBVI, Perseus,
+/// SARSOP): per-model precomputation, the point-based Bellman backup with the
+/// factored information-reward (POMDP-IR) term, belief successors, sampling,
+/// pruning and lower-bound initialisers.
+///
+/// The backup at a belief b never enumerates the product of IR choices: each
+/// IR factor's best commit choice (or null) is taken independently at b and its
+/// reward vector is added to the backed-up vector, which costs |A_d| backups
+/// plus sum_i |A_IR,i| dot products.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "semap/core/seeder.hpp"
+#include "semap/pomdp/model.hpp"
+#include "semap/pomdp/policy.hpp"
+
+namespace semap::pomdp {
+
+/// A belief's support: the states of non-zero mass, in increasing order, and their mass.
+struct SparseBelief {
+  std::vector<int> index;     ///< states with mass > 0, increasing
+  std::vector<double> mass;   ///< their probabilities
+
+  SparseBelief() = default;
+  /// The support of the dense belief `b` (entries <= 0 are dropped).
+  explicit SparseBelief(const Vector& b) { assign(b); }
+  /// Replaces the contents with the support of `b`, reusing storage.
+  void assign(const Vector& b);
+  /// sum_s b(s) v(s).
+  double dot(const Vector& v) const;
+  /// Number of states in the support.
+  size_t size() const { return index.size(); }
+  /// The dense belief over `numStates` states.
+  Vector dense(int numStates) const;
+};
+
+/// Per-model data that makes backups fast. Holds a pointer to the model: the
+/// model must outlive the context.
+class BackupContext {
+ public:
+  /// Precomputes M_ao(s,s') = T(s,s'|a) O(o|s',a) for every action a and
+  /// observation o, the observations possible after each action, the reward
+  /// columns and the IR reward vectors. Throws ModelError on inconsistent sizes.
+  explicit BackupContext(const Model& model);
+
+  /// The model the context was built from.
+  const Model& model() const { return *model_; }
+  /// |S|.
+  int numStates() const { return numStates_; }
+  /// |A_d|, the number of domain actions.
+  int numActions() const { return numActions_; }
+  /// |O|.
+  int numObservations() const { return numObservations_; }
+  /// The discount gamma.
+  double discount() const { return model_->discount; }
+
+  /// M_ao (|S| x |S|, row-major): (M_ao alpha)(s) = sum_s' T(s,s'|a) O(o|s',a) alpha(s').
+  const SparseMatrix& projection(int action, int observation) const {
+    return projection_[static_cast<size_t>(action) * numObservations_ + observation];
+  }
+  /// Observations o with O(o|s',a) > 0 for some s' (increasing).
+  const std::vector<int>& possibleObservations(int action) const { return possible_[action]; }
+  /// R(., a), the domain reward of action a, as a dense vector.
+  const Vector& reward(int action) const { return reward_[action]; }
+  /// True when the model has information-reward factors.
+  bool hasInformationRewards() const { return !model_->informationRewards.empty(); }
+  /// T_a (row-major, rows are s): the model's transition matrix of action a.
+  const SparseMatrix& transition(int action) const { return model_->transition[action]; }
+  /// O_a (row-major, rows are s'): the model's observation matrix of action a.
+  const SparseMatrix& observation(int action) const { return model_->observation[action]; }
+  /// min over (s,a) of the domain reward R(s,a) (IR choices null, worth 0).
+  double minDomainReward() const { return minDomainReward_; }
+  /// max over (s,a) of R(s,a) plus, per IR factor, max(0, max_c r_c(s)).
+  double maxReward() const { return maxReward_; }
+
+ private:
+  const Model* model_;
+  int numStates_ = 0;
+  int numActions_ = 0;
+  int numObservations_ = 0;
+  std::vector<SparseMatrix> projection_;
+  std::vector<std::vector<int>> possible_;
+  std::vector<Vector> reward_;
+  double minDomainReward_ = 0;
+  double maxReward_ = 0;
+};
+
+/// The alpha vectors of a value function packed into one |S| x |Gamma|
+/// row-major matrix, so that the values of all vectors at a sparse belief are
+/// one contiguous, vectorised pass over the belief's support.
+class AlphaMatrix {
+ public:
+  AlphaMatrix() = default;
+  /// Packs `vectors` (all of the same size).
+  explicit AlphaMatrix(const std::vector<AlphaVector>& vectors) { assign(vectors); }
+  /// Replaces the contents with `vectors`, reusing storage.
+  void assign(const std::vector<AlphaVector>& vectors);
+  /// Number of vectors.
+  size_t size() const { return static_cast<size_t>(values_.cols()); }
+  /// True when there are no vectors.
+  bool empty() const { return size() == 0; }
+  /// Index of the vector maximal at b (lowest index on ties), its value in
+  /// `value` when given; throws ModelError when empty.
+  size_t argmax(const SparseBelief& b, double* value = nullptr) const;
+  /// Vector j's value in state s.
+  double at(int s, size_t j) const { return values_(s, static_cast<Eigen::Index>(j)); }
+  /// The packed values: row s, column j = alpha_j(s).
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& values() const { return values_; }
+
+ private:
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> values_;
+};
+
+/// Index of the vector of `gamma` maximal at b (lowest index on ties); throws
+/// ModelError when gamma is empty.
+size_t bestVector(const std::vector<AlphaVector>& gamma, const SparseBelief& b, double* value = nullptr);
+/// max_{alpha in gamma} alpha.b; throws ModelError when gamma is empty.
+double valueAt(const std::vector<AlphaVector>& gamma, const Vector& b);
+
+/// Point-based Bellman backup at b: for each domain action a,
+/// alpha_a = R(.,a) + IR(b) + gamma sum_o M_ao alpha*_ao with alpha*_ao the
+/// vector of `gamma` maximal at b_ao = M_ao^T b, and IR(b) the reward vectors
+/// of each IR factor's best choice at b (null when every commit is negative).
+/// Returns the alpha_a maximal at b with its action and IR choices; its value
+/// at b in `value` when given. Throws ModelError when `gamma` is empty.
+AlphaVector backup(const BackupContext& context, const std::vector<AlphaVector>& gamma, const Vector& b,
+                   double* value = nullptr);
+/// The same backup against a packed value function (faster for large Gamma).
+AlphaVector backup(const BackupContext& context, const AlphaMatrix& gamma, const SparseBelief& b,
+                   double* value = nullptr);
+
+/// Backs up every belief against the same value function, in parallel through
+/// semap::parallel::forEach (the serial path gives the same result). The i-th
+/// result belongs to beliefs[i]; values[i] is its value at beliefs[i] when given.
+std::vector<AlphaVector> backupAll(const BackupContext& context, const AlphaMatrix& gamma,
+                                   const std::vector<SparseBelief>& beliefs, std::vector<double>* values = nullptr);
+/// V(b) for every belief (parallel, same result serially); throws ModelError when gamma is empty.
+std::vector<double> valuesAt(const AlphaMatrix& gamma, const std::vector<SparseBelief>& beliefs);
+
+/// The best IR choice per factor at b (-1 = null) and the total IR value at b.
+double bestInformationChoices(const BackupContext& context, const SparseBelief& b, std::vector<int>& choices);
+
+/// One successor belief of a belief under an action.
+struct BeliefSuccessor {
+  int observation = 0;       ///< o
+  double probability = 0;    ///< p(o | b, a) > 0
+  SparseBelief belief;       ///< b_ao, normalised
+};
+/// Every successor of b under `action` with p(o|b,a) > `minProbability`, by increasing o.
+std::vector<BeliefSuccessor> successors(const BackupContext& context, const SparseBelief& b, int action,
+                                        double minProbability = 0.0);
+/// p(o | b, a).
+double observationProbability(const BackupContext& context, const SparseBelief& b, int action, int observation);
+/// Writes the normalised b_ao into `out` and returns p(o|b,a); returns 0 and
+/// leaves `out` empty when the observation is impossible.
+double updateBelief(const BackupContext& context, const SparseBelief& b, int action, int observation,
+                    SparseBelief& out);
+
+/// s ~ b.
+int sampleState(const SparseBelief& b, Rng& rng);
+/// s' ~ T(s, . | a).
+int sampleNextState(const BackupContext& context, int state, int action, Rng& rng);
+/// o ~ O(. | s', a).
+int sampleObservation(const BackupContext& context, int nextState, int action, Rng& rng);
+/// sum_s |a(s) - b(s)| of two sparse beliefs.
+double l1Distance(const SparseBelief& a, const SparseBelief& b);
+
+/// Removes vectors pointwise dominated by another (alpha <= beta + epsilon in
+/// every state); of equal vectors the first is kept. Order is otherwise kept.
+void prunePointwiseDominated(std::vector<AlphaVector>& gamma, double epsilon = 1e-12);
+
+/// The blind-policy lower bound: for each domain action a, the value of
+/// executing a forever, alpha_a = R(.,a) + gamma T_a alpha_a, iterated until
+/// the largest change is below `tolerance` (IR choices null). One vector per action.
+std::vector<AlphaVector> blindPolicyVectors(const BackupContext& context, double tolerance = 1e-8,
+                                            int maxIterations = 100000);
+/// The single vector min_{s,a} R(s,a) / (1 - gamma) of Perseus (IR choices null).
+AlphaVector minRewardVector(const BackupContext& context);
+
+}  // namespace semap::pomdp
