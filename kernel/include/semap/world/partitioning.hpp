@@ -1,0 +1,50 @@
+#pragma once
+/// @file The partitioning criteria behind the partitioner plugins (rooms,
+/// cluster, whole), callable directly, and the check every partitioning must
+/// pass: each placement in exactly one partition.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "semap/world/world_model.hpp"
+
+namespace semap::world {
+
+/// One partition per room that has placements, named after the room (the paper's criterion).
+std::vector<Partition> partitionByRooms(const WorldModel& world);
+
+/// A single partition "whole" holding every placement (the flat model).
+std::vector<Partition> partitionWhole(const WorldModel& world);
+
+/// Options of the travel-distance clustering.
+struct ClusterOptions {
+  /// At most this many placements per partition (robot waypoints and object values grow with it).
+  int maxPlacements = 4;
+  /// If > 0, also at most this many flat POMDP states per partition:
+  /// n * (n + 1)^objects for n placements (robot position times each object's values with `none`).
+  long long maxStates = 0;
+  /// Never merge clusters whose linkage distance exceeds this (metres); <= 0 means no limit.
+  double maxLinkDistance = 0;
+  /// How the distance between two clusters is measured: "average", "single" or "complete".
+  std::string linkage = "average";
+};
+
+/// Clusters placements by travel distance, ignoring room boundaries: rooms
+/// first split so no cluster exceeds the bounds (a large open-plan room is
+/// cut in two by its farthest pair), then the closest clusters (by linkage)
+/// are merged while the union fits the bounds (a tiny room joins its nearest
+/// neighbour). Deterministic. Names: a room's name when the cluster is
+/// exactly that room, room_1/room_2 for parts of a split room, a+b for merged ones.
+std::vector<Partition> partitionByClusters(const WorldModel& world, const ClusterOptions& options = {});
+
+/// Number of flat POMDP states of a partition of n placements with `objects`
+/// objects: n * (n+1)^objects (saturating at LLONG_MAX).
+long long partitionStateCount(int placements, int objects);
+
+/// Why `partitions` is not a valid partitioning of `world` (a placement in no
+/// partition or in two, an unknown index, an empty partition, a duplicate
+/// name), or nullopt if it is.
+std::optional<std::string> checkPartitions(const WorldModel& world, const std::vector<Partition>& partitions);
+
+}  // namespace semap::world

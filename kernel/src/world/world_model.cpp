@@ -1,0 +1,172 @@
+#include "semap/world/world_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <queue>
+#include <sstream>
+
+namespace semap::world {
+
+double distance(const Point& a, const Point& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+namespace {
+double clamp01(double p) { return std::min(1.0, std::max(0.0, p)); }
+
+template <class T>
+int findByName(const std::vector<T>& items, const std::string& name) {
+  for (size_t i = 0; i < items.size(); ++i)
+    if (items[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+}  // namespace
+
+double SensorModel::detection(double distanceMetres, double volumeLitres) const {
+  if (distanceMetres > range) return 0.0;
+  double volumeFactor = referenceVolume > 0 ? 1.0 - std::exp(-volumeLitres / referenceVolume) : 1.0;
+  return clamp01(maxDetection * std::exp(-distanceDecay * distanceMetres) * volumeFactor);
+}
+
+double SensorModel::probabilityYes(double distanceMetres, double volumeLitres, double errorFactor) const {
+  if (distanceMetres > range) return probabilityYesAbsent(errorFactor);
+  double fp = falsePositive;
+  double yes = 1.0 - (1.0 - detection(distanceMetres, volumeLitres)) * (1.0 - fp);
+  if (errorFactor == 1.0) return yes;
+  return clamp01(1.0 - clamp01((1.0 - yes) * errorFactor));
+}
+
+double SensorModel::probabilityYesAbsent(double errorFactor) const { return clamp01(falsePositive * errorFactor); }
+
+int Scenario::placementAt(int object, int step) const {
+  if (object < 0 || static_cast<size_t>(object) >= initialPlacement.size()) return -1;
+  int where = initialPlacement[object];
+  for (const auto& m : moves)
+    if (m.object == object && m.step <= step) where = m.placement;
+  return where;
+}
+
+int WorldModel::findRoom(const std::string& n) const { return findByName(rooms, n); }
+int WorldModel::findPlacement(const std::string& n) const { return findByName(placements, n); }
+int WorldModel::findObject(const std::string& n) const { return findByName(objects, n); }
+int WorldModel::findPartition(const std::string& n) const { return findByName(partitions, n); }
+
+std::vector<int> WorldModel::placementsIn(int room) const {
+  std::vector<int> out;
+  for (size_t i = 0; i < placements.size(); ++i)
+    if (placements[i].room == room) out.push_back(static_cast<int>(i));
+  return out;
+}
+
+double WorldModel::travelDistance(int fromPlacement, int toPlacement) const {
+  const int n = static_cast<int>(placements.size());
+  if (fromPlacement < 0 || toPlacement < 0 || fromPlacement >= n || toPlacement >= n)
+    return std::numeric_limits<double>::infinity();
+  if (fromPlacement == toPlacement) return 0.0;
+  const Placement& a = placements[fromPlacement];
+  const Placement& b = placements[toPlacement];
+  if (a.room == b.room) return distance(a.position, b.position);
+  // Graph: nodes are the placements, then two nodes per connection (its side
+  // in `from`, its side in `to`). Inside a room every two nodes of that room
+  // are joined by a straight line; a connection joins its two sides by its
+  // distance. Dijkstra from `fromPlacement`.
+  struct Node {
+    Point p;
+    int room;
+  };
+  std::vector<Node> nodes;
+  nodes.reserve(placements.size() + 2 * connections.size());
+  for (const auto& pl : placements) nodes.push_back({pl.position, pl.room});
+  for (const auto& c : connections) {
+    nodes.push_back({c.fromSide, c.from});
+    nodes.push_back({c.toSide, c.to});
+  }
+  const size_t m = nodes.size();
+  std::vector<double> dist(m, std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  dist[fromPlacement] = 0;
+  queue.push({0.0, static_cast<size_t>(fromPlacement)});
+  while (!queue.empty()) {
+    auto [d, u] = queue.top();
+    queue.pop();
+    if (d > dist[u]) continue;
+    if (u == static_cast<size_t>(toPlacement)) return d;
+    auto relax = [&](size_t v, double w) {
+      if (d + w < dist[v]) {
+        dist[v] = d + w;
+        queue.push({dist[v], v});
+      }
+    };
+    for (size_t v = 0; v < m; ++v)
+      if (v != u && nodes[v].room == nodes[u].room) relax(v, distance(nodes[u].p, nodes[v].p));
+    if (u >= placements.size()) {
+      size_t k = (u - placements.size()) / 2;
+      size_t other = placements.size() + 2 * k + ((u - placements.size()) % 2 == 0 ? 1 : 0);
+      relax(other, connections[k].distance);
+    }
+  }
+  return dist[toPlacement];
+}
+
+std::string WorldModel::describe() const {
+  std::ostringstream o;
+  o << std::setprecision(6);
+  auto pname = [&](int i) { return i >= 0 && static_cast<size_t>(i) < placements.size() ? placements[i].name : std::string("?"); };
+  auto oname = [&](int i) { return i >= 0 && static_cast<size_t>(i) < objects.size() ? objects[i].name : std::string("?"); };
+  auto rname = [&](int i) { return i >= 0 && static_cast<size_t>(i) < rooms.size() ? rooms[i].name : std::string("?"); };
+  o << "world " << name << "\n";
+  for (size_t r = 0; r < rooms.size(); ++r) {
+    o << "room " << rooms[r].name << ":";
+    for (int p : placementsIn(static_cast<int>(r)))
+      o << " " << placements[p].name << "(" << placements[p].position.x << "," << placements[p].position.y << ")";
+    o << "\n";
+  }
+  for (const auto& c : connections)
+    o << c.kind << " " << rname(c.from) << " -- " << rname(c.to) << " (" << c.fromSide.x << "," << c.fromSide.y
+      << ")->(" << c.toSide.x << "," << c.toSide.y << ") distance " << c.distance << "\n";
+  for (const auto& ob : objects) {
+    o << "object " << ob.name << " kind " << ob.kind << " volume " << ob.volumeLitres << " l at";
+    for (size_t k = 0; k < ob.placements.size(); ++k) {
+      o << " " << pname(ob.placements[k]);
+      if (!ob.prior.empty()) o << "=" << ob.prior[k];
+    }
+    o << "\n";
+  }
+  o << "robot " << robot.name << " start " << pname(robot.startPlacement) << " move " << robot.moveCostPerMetre
+    << "/m perceive " << robot.perceiveCost;
+  if (robot.hasGripper) o << " gripper grasp " << robot.graspCost << " place " << robot.placeCost;
+  o << "\n";
+  o << "sensor detection " << sensor.maxDetection << " decay " << sensor.distanceDecay << "/m reference "
+    << sensor.referenceVolume << " l false_positive " << sensor.falsePositive << " range " << sensor.range << " m\n";
+  if (!partitions.empty()) {
+    for (const auto& p : partitions) {
+      o << "partition " << p.name << ":";
+      for (int q : p.placements) o << " " << pname(q);
+      o << "\n";
+    }
+  } else {
+    o << "partitioner " << partitioner;
+    for (const auto& [k, v] : partitionerParameters) o << " " << k << "=" << v;
+    o << "\n";
+  }
+  o << "belief decay " << belief.decayRate << "/step discount " << discount << "\n";
+  if (objective.kind == Objective::Kind::InformationGain)
+    o << "objective information_gain beta " << objective.beta << " commit_reward " << objective.commitReward << "\n";
+  else
+    o << "objective task " << oname(objective.carried) << " " << objective.relation << " " << oname(objective.target)
+      << " reward " << objective.taskReward << " beta " << objective.beta << " commit_reward " << objective.commitReward
+      << "\n";
+  o << "knowledge " << knowledge.size() << " clauses\n";
+  for (const auto& s : scenarios) {
+    o << "scenario " << s.name << (scenario && scenario->name == s.name ? " (selected)" : "") << " steps " << s.steps
+      << " seed " << (s.seedGiven ? std::to_string(s.seed) : std::string("run")) << " error_factor "
+      << s.sensorErrorFactor << "\n";
+    o << "  initially";
+    for (size_t i = 0; i < s.initialPlacement.size(); ++i) o << " " << oname(static_cast<int>(i)) << "@" << pname(s.initialPlacement[i]);
+    o << "\n";
+    for (const auto& mv : s.moves) o << "  step " << mv.step << " " << oname(mv.object) << " -> " << pname(mv.placement) << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace semap::world
