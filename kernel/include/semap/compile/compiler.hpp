@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "semap/plugin/inference.hpp"
+#include "semap/pomdp/factored.hpp"
 #include "semap/pomdp/model.hpp"
 #include "semap/world/world_model.hpp"
 
@@ -66,7 +67,7 @@ struct ObjectProjection {
 /// One partition's generated POMDP-IR and how its indices map back to the world.
 /// State factors, in order: robot (over `waypoints`), then one per object in
 /// `objects`, then (task objective only) the gripper (0 = empty, 1 = holding
-/// the carried object). Flat state index: mixed radix, first factor most
+/// the carried object, 2 = delivered). Flat state index: mixed radix, first factor most
 /// significant. Joint observation: one yes/no bit per object factor, bit k =
 /// object factor k (1 = yes).
 struct CompiledPartition {
@@ -75,7 +76,8 @@ struct CompiledPartition {
   std::vector<ObjectProjection> objects;  ///< the objects with a state factor here
   std::vector<int> factorSizes;           ///< sizes of the state factors in order
   bool hasGripper = false;
-  pomdp::Model model;                     ///< flat, with one IR factor per object
+  pomdp::FactoredModel factored;          ///< the generated factored POMDP-IR
+  pomdp::Model model;                     ///< its flat form (pomdp::toFlat), one IR factor per object
   std::vector<DomainAction> actions;      ///< model action index -> meaning
 
   /// Local waypoint of a global placement, -1 when outside the partition.
@@ -98,6 +100,24 @@ struct CompiledPartition {
                     const std::vector<double>& localMarginal) const;
 };
 
+/// The partitions of a world: its explicit ones when it declares some, else
+/// those of the partitioner plugin it names (or `partitionerOverride`),
+/// configured from the world's `with` parameters. Checked: every placement in
+/// exactly one partition (ModelError otherwise).
+std::vector<world::Partition> makePartitions(const world::WorldModel& world, const std::string& partitionerOverride = {});
+
+/// Sizes of a partition's model without building it (for `semap stats`).
+struct PartitionSize {
+  std::string name;
+  size_t states = 0;
+  size_t domainActions = 0;
+  std::vector<size_t> informationRewardChoices;  ///< per IR factor, its commit choices + null
+  size_t observations = 0;
+  /// Joint actions a non-factored solver would enumerate: domain x product of IR choices.
+  double jointActions = 0;
+};
+PartitionSize partitionSize(const world::WorldModel& world, const world::Partition& partition);
+
 /// Compiles a world; holds the inference backend used for every query.
 class Compiler {
  public:
@@ -113,6 +133,8 @@ class Compiler {
   /// P(camera says yes for `object` | object at `placement`, robot at
   /// `robotPlacement`), by inference on the program (cached).
   double detectionProbability(int object, int placement, int robotPlacement);
+  /// P(camera says yes for `object` | object out of sight), by inference.
+  double falsePositiveProbability(int object, int robotPlacement);
 
   /// The global posterior after `observations`, by inference on the program
   /// with the observations as evidence (one event per observation).
