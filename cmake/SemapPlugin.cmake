@@ -24,6 +24,11 @@ function(semap_add_plugin target)
   if(TARGET semap_warnings)
     target_link_libraries(${target} PRIVATE semap_warnings)
   endif()
+  # unresolved symbols are build errors, not load-time refusals
+  if(NOT SEMAP_SANITIZE)
+    target_link_options(${target} PRIVATE -Wl,--no-undefined)
+  endif()
+  set_property(GLOBAL APPEND PROPERTY SEMAP_PLUGIN_TARGETS ${target})
   set_target_properties(${target} PROPERTIES
     PREFIX "libsemap-"
     OUTPUT_NAME ${P_NAME}

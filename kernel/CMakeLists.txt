@@ -1,7 +1,13 @@
 # The kernel: one shared library (libsemap.so) that the `semap` program and
 # every plugin link. It is assembled from one OBJECT library per area so that
 # an area can be compiled on its own (`--target semap_<area>_obj`).
-set(SEMAP_AREAS core plugin pomdp logic world dsl compile coordinate sim)
+set(SEMAP_ALL_AREAS core plugin pomdp logic world dsl compile coordinate sim)
+# For working on one area while others are half-written: e.g.
+# -DSEMAP_AREAS="core;plugin;pomdp;logic;world". Empty = all.
+set(SEMAP_AREAS "" CACHE STRING "kernel areas to build (empty = all)")
+if(NOT SEMAP_AREAS)
+  set(SEMAP_AREAS ${SEMAP_ALL_AREAS})
+endif()
 
 # Generated headers: version and build fingerprint.
 set(SEMAP_GENERATED_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/include)
@@ -34,11 +40,22 @@ foreach(area ${SEMAP_AREAS})
   endif()
 endforeach()
 
+if(TARGET semap_plugin_obj)
+  # the install prefix's plugin folder, the last entry of the search path
+  target_compile_definitions(semap_plugin_obj PRIVATE
+    SEMAP_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${SEMAP_PLUGIN_INSTALL_DIR}")
+endif()
+
 add_library(semap_kernel SHARED ${SEMAP_KERNEL_OBJECTS})
 add_library(semap::kernel ALIAS semap_kernel)
 set_target_properties(semap_kernel PROPERTIES OUTPUT_NAME semap
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 target_link_libraries(semap_kernel PUBLIC semap_kernel_deps PRIVATE Boost::filesystem PkgConfig::TOMLPP)
+# A symbol declared in a header but defined nowhere is a link error of
+# libsemap, not a failure when a plugin is loaded.
+if(NOT SEMAP_SANITIZE)
+  target_link_options(semap_kernel PRIVATE -Wl,--no-undefined)
+endif()
 if(TARGET antlr4_shared_runtime)
   target_link_libraries(semap_kernel PRIVATE antlr4_shared_runtime)
 endif()

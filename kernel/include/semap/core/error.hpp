@@ -4,41 +4,58 @@
 #include <stdexcept>
 #include <string>
 
+/// Error types are thrown across the plugin boundary: keep them visible.
+#define SEMAP_ERROR_VISIBLE __attribute__((visibility("default")))
+
 namespace semap {
 
 /// Root of every exception semap throws on purpose. Catch this at a program
 /// boundary; everything else escaping is a bug.
-class Error : public std::runtime_error {
+class SEMAP_ERROR_VISIBLE Error : public std::runtime_error {
  public:
   explicit Error(const std::string& message) : std::runtime_error(message) {}
+  /// Defined in libsemap (the key function), so the vtable and type_info of
+  /// every semap error live in the kernel only, even for plugins built with
+  /// hidden visibility.
+  ~Error() override;
 };
 
 /// Bad user input: a file, a config value, a command-line argument.
 /// The message names the file (and line:col where there is one).
-class InputError : public Error {
+class SEMAP_ERROR_VISIBLE InputError : public Error {
  public:
   using Error::Error;
+  ~InputError() override;
 };
 
 /// A plugin could not be loaded, was refused, or threw. The message names the
 /// plugin (and its file when loading).
-class PluginError : public Error {
+class SEMAP_ERROR_VISIBLE PluginError : public Error {
  public:
   PluginError(std::string plugin, const std::string& message)
       : Error(plugin.empty() ? message : "plugin '" + plugin + "': " + message),
         plugin_(std::move(plugin)) {}
+  ~PluginError() override;
+  /// A PluginError whose message is `message` exactly (no prefix added), e.g.
+  /// to re-throw a copy of one caught at the plugin boundary.
+  static PluginError withMessage(std::string plugin, const std::string& message) {
+    PluginError e(std::move(plugin), message, 0);
+    return e;
+  }
   /// The plugin's name, or its file when it was refused before its name was known.
   const std::string& plugin() const noexcept { return plugin_; }
 
  private:
+  PluginError(std::string plugin, const std::string& message, int) : Error(message), plugin_(std::move(plugin)) {}
   std::string plugin_;
 };
 
 /// A numerical or model problem found while computing (e.g. an observation of
 /// probability zero in a belief update).
-class ModelError : public Error {
+class SEMAP_ERROR_VISIBLE ModelError : public Error {
  public:
   using Error::Error;
+  ~ModelError() override;
 };
 
 }  // namespace semap

@@ -24,8 +24,11 @@ struct InferenceResult {
   size_t samples = 0;                ///< sampling: samples drawn (accepted weight for rejection)
 };
 
-class InferenceBackend : public Plugin {
+/// The inference plugin category (see docs/plugin-guide.md).
+class SEMAP_VISIBLE InferenceBackend : public Plugin {
  public:
+  /// Defined in libsemap (the key function).
+  ~InferenceBackend() override;
   /// Takes a ground program (compiles it, for exact backends). The program's
   /// queries are what later calls answer.
   virtual void prepare(const logic::GroundProgram& program) = 0;

@@ -21,6 +21,9 @@ struct PluginManifest {
   std::string version;
   std::string summary;
   unsigned abi = 0;
+  std::string kernelVersion;  ///< the SDK version it was built against
+  std::string compiler;       ///< its descriptor's compiler tag
+  std::string cxxAbi;         ///< its descriptor's C++ ABI tag
   Capabilities capabilities;
   std::vector<ParamSpec> parameters;
 };
@@ -49,11 +52,42 @@ PluginManifest describePluginFile(const std::filesystem::path& library);
 /// wrapped so every call that throws comes back as PluginError naming it.
 /// Throws PluginError with "did you mean" when no such plugin exists.
 std::shared_ptr<Solver> loadSolver(const std::string& name);
+/// As loadSolver, for the inference category.
 std::shared_ptr<InferenceBackend> loadInferenceBackend(const std::string& name);
+/// As loadSolver, for the partitioner category.
 std::shared_ptr<Partitioner> loadPartitioner(const std::string& name);
 
-/// Writes/reads the manifest JSON beside a plugin (<lib>.json).
+/// The manifest of plugin `name` of `category` on `searchPath`; throws
+/// PluginError with "did you mean" (or "it is a <other category>") otherwise.
+PluginManifest findPlugin(Category category, const std::string& name,
+                          const std::vector<std::filesystem::path>& searchPath = pluginSearchPath());
+
+/// Loads plugin `name` of `category` and returns it guarded (the instance is a
+/// Solver, InferenceBackend or Partitioner according to `category`).
+std::shared_ptr<Plugin> loadPlugin(Category category, const std::string& name);
+
+/// Wraps an instance (loaded or built in-process, e.g. in a test) so that
+/// every call is guarded: semap errors pass through with their type, any other
+/// exception becomes PluginError naming the plugin, configure() fills in
+/// defaults and refuses undeclared or invalid values, and results that break
+/// the interface's contract (a partition missing a placement, a marginal
+/// outside [0,1], a policy of the wrong size) are refused with PluginError.
+std::shared_ptr<Solver> guard(std::shared_ptr<Solver> solver);
+/// As above, for inference backends.
+std::shared_ptr<InferenceBackend> guard(std::shared_ptr<InferenceBackend> backend);
+/// As above, for partitioners.
+std::shared_ptr<Partitioner> guard(std::shared_ptr<Partitioner> partitioner);
+
+/// Checks a set of values against declared specs: fills defaults, converts
+/// Int to Real where wanted, and throws InputError naming `plugin` for an
+/// undeclared name (with "did you mean") or an invalid value.
+ParamSet completeParams(const std::string& plugin, const std::vector<ParamSpec>& specs, const ParamSet& given);
+
+/// Writes the manifest JSON beside a plugin (<lib>.json).
 void writeManifest(const PluginManifest& manifest, const std::filesystem::path& jsonPath);
+/// Reads a manifest; throws InputError naming the file if it is malformed.
 PluginManifest readManifest(const std::filesystem::path& jsonPath);
+/// The manifest as JSON text (what writeManifest writes), e.g. for `semap plugins --json`.
+std::string manifestToJson(const PluginManifest& manifest, int indent = 2);
 
 }  // namespace semap

@@ -9,8 +9,11 @@
 
 namespace semap {
 
-class Partitioner : public Plugin {
+/// The partitioner plugin category (see docs/plugin-guide.md).
+class SEMAP_VISIBLE Partitioner : public Plugin {
  public:
+  /// Defined in libsemap (the key function).
+  ~Partitioner() override;
   /// Every placement must end up in exactly one partition; the kernel checks
   /// this and refuses a result that breaks it.
   virtual std::vector<world::Partition> partition(const world::WorldModel& world) = 0;

@@ -7,6 +7,10 @@
 
 #include "semap/plugin/parameters.hpp"
 
+/// Kernel classes whose type_info crosses the plugin boundary (dynamic_cast,
+/// exceptions): always visible, even in plugins built with -fvisibility=hidden.
+#define SEMAP_VISIBLE __attribute__((visibility("default")))
+
 namespace semap {
 
 /// The three plugin categories the kernel defines.
@@ -38,9 +42,11 @@ struct PluginInfo {
 
 /// Base of all plugins. Only the category interfaces' main operations are
 /// pure; everything here has a sensible default.
-class Plugin {
+class SEMAP_VISIBLE Plugin {
  public:
-  virtual ~Plugin() = default;
+  /// Defined in libsemap (the key function): the vtable and type_info of
+  /// Plugin live in the kernel only.
+  virtual ~Plugin();
   /// Name, category, version, summary (the descriptor's values).
   virtual PluginInfo info() const = 0;
   virtual Capabilities capabilities() const { return {}; }

@@ -33,8 +33,11 @@ struct SolveResult {
   std::string message;               ///< why it failed, or a note
 };
 
-class Solver : public Plugin {
+/// The solver plugin category (see docs/plugin-guide.md).
+class SEMAP_VISIBLE Solver : public Plugin {
  public:
+  /// Defined in libsemap (the key function).
+  ~Solver() override;
   using ProgressCallback = std::function<void(const SolveProgress&)>;
 
   /// Solves `model` from `initialBelief` until `termination` says stop.

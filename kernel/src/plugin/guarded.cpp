@@ -1,0 +1,195 @@
+// The kernel side of the plugin boundary: one wrapper per category that
+// forwards every virtual call inside try/catch and checks the results
+// against the interface's contract.
+#include <boost/core/demangle.hpp>
+
+#include <cmath>
+#include <set>
+
+#include "semap/core/diagnostics.hpp"
+#include "semap/core/error.hpp"
+#include "semap/plugin/loader.hpp"
+
+namespace semap {
+
+ParamSet completeParams(const std::string& plugin, const std::vector<ParamSpec>& specs, const ParamSet& given) {
+  std::vector<std::string> names;
+  for (const auto& s : specs) names.push_back(s.name);
+  ParamSet out(specs);
+  for (const auto& [key, value] : given.values()) {
+    auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& s) { return s.name == key; });
+    if (it == specs.end()) {
+      std::string hint = didYouMean(key, names);
+      throw InputError("plugin '" + plugin + "' has no parameter '" + key + "'" + (hint.empty() ? "" : "; " + hint));
+    }
+    ParamValue v = value;
+    if (auto err = checkParam(*it, v)) throw InputError("plugin '" + plugin + "': " + *err);
+    out.set(key, std::move(v));
+  }
+  return out;
+}
+
+namespace {
+
+/// Runs f(); semap errors come back as kernel-built copies of the same type
+/// (so nothing in flight refers to the plugin's code), anything else as
+/// PluginError naming the plugin and the call.
+template <typename F>
+auto guarded(const std::string& plugin, const char* call, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const PluginError& e) {
+    throw PluginError::withMessage(e.plugin(), e.what());
+  } catch (const InputError& e) {
+    throw InputError(e.what());
+  } catch (const ModelError& e) {
+    throw ModelError(e.what());
+  } catch (const Error& e) {
+    throw Error(e.what());
+  } catch (const std::exception& e) {
+    throw PluginError(plugin, std::string(call) + " threw " + boost::core::demangle(typeid(e).name()) + ": " +
+                                  e.what());
+  } catch (...) {
+    throw PluginError(plugin, std::string(call) + " threw an exception that is not a std::exception");
+  }
+}
+
+/// The common part: info, capabilities, parameters, configure.
+template <typename Interface>
+class GuardedBase : public Interface {
+ public:
+  explicit GuardedBase(std::shared_ptr<Interface> inner) : inner_(std::move(inner)) {
+    if (!inner_) throw Error("guard(): no plugin instance");
+    info_ = guarded("?", "info()", [&] { return inner_->info(); });
+    name_ = info_.name;
+    specs_ = guarded(name_, "parameters()", [&] { return inner_->parameters(); });
+    capabilities_ = guarded(name_, "capabilities()", [&] { return inner_->capabilities(); });
+    this->params_ = ParamSet(specs_);
+  }
+  PluginInfo info() const override { return info_; }
+  Capabilities capabilities() const override { return capabilities_; }
+  std::vector<ParamSpec> parameters() const override { return specs_; }
+  void configure(const ParamSet& params) override {
+    ParamSet complete = completeParams(name_, specs_, params);
+    guarded(name_, "configure()", [&] { inner_->configure(complete); });
+    this->params_ = complete;
+  }
+
+ protected:
+  std::shared_ptr<Interface> inner_;
+  PluginInfo info_;
+  std::string name_;
+  std::vector<ParamSpec> specs_;
+  Capabilities capabilities_;
+};
+
+class GuardedSolver final : public GuardedBase<Solver> {
+ public:
+  using GuardedBase::GuardedBase;
+  SolveResult solve(const pomdp::Model& model, const pomdp::Vector& initialBelief,
+                    const pomdp::Termination& termination, uint64_t seed,
+                    const ProgressCallback& progress) override {
+    SolveResult r = guarded(name_, "solve()", [&] { return inner_->solve(model, initialBelief, termination, seed, progress); });
+    if (r.status == pomdp::SolveStatus::Failed) return r;
+    auto bad = [&](const std::string& why) { return PluginError(name_, "solve() returned " + why); };
+    if (r.policy.empty()) throw bad("an empty policy with status " + pomdp::toString(r.status));
+    for (size_t i = 0; i < r.policy.vectors.size(); ++i) {
+      const auto& a = r.policy.vectors[i];
+      if (a.values.size() != model.numStates())
+        throw bad("alpha vector " + std::to_string(i) + " of size " + std::to_string(a.values.size()) + " for " +
+                  std::to_string(model.numStates()) + " states");
+      if (a.action < 0 || a.action >= model.numActions())
+        throw bad("alpha vector " + std::to_string(i) + " with action " + std::to_string(a.action) + " of " +
+                  std::to_string(model.numActions()));
+      if (!a.values.allFinite()) throw bad("alpha vector " + std::to_string(i) + " with a non-finite value");
+    }
+    if (r.policy.numStates == 0) r.policy.numStates = model.numStates();
+    if (!std::isfinite(r.lowerBound)) throw bad("a non-finite lower bound");
+    return r;
+  }
+};
+
+class GuardedInference final : public GuardedBase<InferenceBackend> {
+ public:
+  using GuardedBase::GuardedBase;
+  void prepare(const logic::GroundProgram& program) override {
+    guarded(name_, "prepare()", [&] { inner_->prepare(program); });
+    queries_ = program.queries.size();
+    prepared_ = true;
+  }
+  InferenceResult marginals(const std::vector<logic::EvidenceItem>& evidence, bool useProgramEvidence) override {
+    if (!prepared_) throw PluginError(name_, "marginals() called before prepare()");
+    InferenceResult r = guarded(name_, "marginals()", [&] { return inner_->marginals(evidence, useProgramEvidence); });
+    if (r.marginals.size() != queries_)
+      throw PluginError(name_, "marginals() returned " + std::to_string(r.marginals.size()) + " answers for " +
+                                   std::to_string(queries_) + " queries");
+    for (auto& m : r.marginals) {
+      if (!std::isfinite(m.probability) || m.probability < -1e-9 || m.probability > 1 + 1e-9)
+        throw PluginError(name_, "marginals() returned P(" + m.query + ") = " + std::to_string(m.probability));
+      m.probability = std::clamp(m.probability, 0.0, 1.0);
+    }
+    return r;
+  }
+  void setProbabilities(const std::vector<logic::ProbabilityUpdate>& updates) override {
+    if (!prepared_) throw PluginError(name_, "setProbabilities() called before prepare()");
+    for (const auto& u : updates)
+      if (!std::isfinite(u.probability) || u.probability < 0 || u.probability > 1)
+        throw ModelError("probability update of fact " + std::to_string(u.fact) + " to " +
+                         std::to_string(u.probability) + " is not in [0, 1]");
+    guarded(name_, "setProbabilities()", [&] { inner_->setProbabilities(updates); });
+  }
+  void setSeed(uint64_t seed) override {
+    guarded(name_, "setSeed()", [&] { inner_->setSeed(seed); });
+  }
+
+ private:
+  size_t queries_ = 0;
+  bool prepared_ = false;
+};
+
+class GuardedPartitioner final : public GuardedBase<Partitioner> {
+ public:
+  using GuardedBase::GuardedBase;
+  std::vector<world::Partition> partition(const world::WorldModel& world) override {
+    auto parts = guarded(name_, "partition()", [&] { return inner_->partition(world); });
+    const int n = static_cast<int>(world.placements.size());
+    std::vector<int> owner(n, -1);
+    auto placementName = [&](int q) { return "'" + world.placements[q].name + "'"; };
+    for (size_t p = 0; p < parts.size(); ++p) {
+      if (parts[p].placements.empty())
+        throw PluginError(name_, "partition() returned the empty partition '" + parts[p].name + "'");
+      for (int q : parts[p].placements) {
+        if (q < 0 || q >= n)
+          throw PluginError(name_, "partition() returned placement index " + std::to_string(q) + " of " +
+                                       std::to_string(n) + " placements");
+        if (owner[q] >= 0)
+          throw PluginError(name_, "partition() put placement " + placementName(q) + " in both '" +
+                                       parts[owner[q]].name + "' and '" + parts[p].name + "'");
+        owner[q] = static_cast<int>(p);
+      }
+    }
+    for (int q = 0; q < n; ++q)
+      if (owner[q] < 0) throw PluginError(name_, "partition() left placement " + placementName(q) + " out of every partition");
+    return parts;
+  }
+};
+
+/// Already guarded: do not wrap twice.
+template <typename G, typename I>
+std::shared_ptr<I> wrap(std::shared_ptr<I> p) {
+  if (!p) throw Error("guard(): no plugin instance");
+  if (dynamic_cast<G*>(p.get())) return p;
+  return std::make_shared<G>(std::move(p));
+}
+
+}  // namespace
+
+std::shared_ptr<Solver> guard(std::shared_ptr<Solver> solver) { return wrap<GuardedSolver>(std::move(solver)); }
+std::shared_ptr<InferenceBackend> guard(std::shared_ptr<InferenceBackend> backend) {
+  return wrap<GuardedInference>(std::move(backend));
+}
+std::shared_ptr<Partitioner> guard(std::shared_ptr<Partitioner> partitioner) {
+  return wrap<GuardedPartitioner>(std::move(partitioner));
+}
+
+}  // namespace semap

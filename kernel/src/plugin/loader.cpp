@@ -1,0 +1,529 @@
+// Finding, checking and loading plugins. See docs/abi-policy.md for the
+// checks and docs/plugin-guide.md for the plugin side.
+#include "semap/plugin/loader.hpp"
+
+#include <boost/core/demangle.hpp>
+#include <boost/dll/runtime_symbol_info.hpp>
+#include <boost/dll/shared_library.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "semap/core/diagnostics.hpp"
+#include "semap/core/error.hpp"
+#include "semap/core/log.hpp"
+#include "semap/core/version.hpp"
+#include "semap/plugin/descriptor.hpp"
+
+#ifndef SEMAP_INSTALL_PLUGIN_DIR
+#define SEMAP_INSTALL_PLUGIN_DIR "/usr/local/lib/semap/plugins"
+#endif
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace semap {
+
+// ---- search path -------------------------------------------------------------
+
+namespace {
+
+void addUnique(std::vector<fs::path>& out, const fs::path& p) {
+  if (p.empty()) return;
+  std::error_code ec;
+  fs::path norm = fs::weakly_canonical(p, ec);
+  if (ec) norm = p.lexically_normal();
+  if (std::find(out.begin(), out.end(), norm) == out.end()) out.push_back(norm);
+}
+
+}  // namespace
+
+std::vector<fs::path> pluginSearchPath() {
+  std::vector<fs::path> out;
+  if (const char* env = std::getenv("SEMAP_PLUGIN_PATH")) {
+    std::string s(env);
+    size_t start = 0;
+    while (start <= s.size()) {
+      size_t end = s.find(':', start);
+      if (end == std::string::npos) end = s.size();
+      if (end > start) addUnique(out, fs::path(s.substr(start, end - start)));
+      start = end + 1;
+    }
+  }
+  // The running program: <build>/bin/semap -> <build>/lib/semap/plugins, and
+  // the same for <prefix>/bin/semap.
+  try {
+    fs::path exe = boost::dll::program_location();
+    addUnique(out, exe.parent_path().parent_path() / "lib" / "semap" / "plugins");
+  } catch (const std::exception&) {
+  }
+  // libsemap itself: <dir>/libsemap.so -> <dir>/semap/plugins (covers programs
+  // outside the tree that link an installed kernel).
+  try {
+    fs::path self = boost::dll::this_line_location();
+    addUnique(out, self.parent_path() / "semap" / "plugins");
+  } catch (const std::exception&) {
+  }
+  addUnique(out, fs::path(SEMAP_INSTALL_PLUGIN_DIR));
+  return out;
+}
+
+// ---- manifests ---------------------------------------------------------------
+
+namespace {
+
+json paramValueToJson(const ParamValue& v) {
+  switch (v.index()) {
+    case 0: return std::get<bool>(v);
+    case 1: return std::get<int64_t>(v);
+    case 2: {
+      double d = std::get<double>(v);
+      if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
+      return d;
+    }
+    default: return std::get<std::string>(v);
+  }
+}
+
+ParamValue paramValueFromJson(const json& j, ParamType type) {
+  switch (type) {
+    case ParamType::Bool: return j.get<bool>();
+    case ParamType::Int: return j.get<int64_t>();
+    case ParamType::Real:
+      if (j.is_string()) {
+        std::string s = j.get<std::string>();
+        if (s == "inf") return std::numeric_limits<double>::infinity();
+        if (s == "-inf") return -std::numeric_limits<double>::infinity();
+        throw Error("a real parameter default is the string '" + s + "'");
+      }
+      return j.get<double>();
+    case ParamType::String:
+    case ParamType::Choice: return j.get<std::string>();
+  }
+  return j.get<double>();
+}
+
+ParamType parseParamType(const std::string& s) {
+  for (ParamType t : {ParamType::Bool, ParamType::Int, ParamType::Real, ParamType::String, ParamType::Choice})
+    if (toString(t) == s) return t;
+  throw Error("unknown parameter type '" + s + "'");
+}
+
+json boundToJson(const std::optional<double>& b) {
+  if (!b) return nullptr;
+  if (std::isinf(*b)) return *b > 0 ? "inf" : "-inf";
+  return *b;
+}
+
+std::optional<double> boundFromJson(const json& j) {
+  if (j.is_null()) return std::nullopt;
+  if (j.is_string()) return j.get<std::string>() == "-inf" ? -std::numeric_limits<double>::infinity()
+                                                            : std::numeric_limits<double>::infinity();
+  return j.get<double>();
+}
+
+json toJson(const PluginManifest& m) {
+  json j;
+  j["name"] = m.name;
+  j["category"] = toString(m.category);
+  j["version"] = m.version;
+  j["summary"] = m.summary;
+  j["abi"] = m.abi;
+  j["kernel_version"] = m.kernelVersion;
+  j["compiler"] = m.compiler;
+  j["cxx_abi"] = m.cxxAbi;
+  j["library"] = m.library.filename().string();
+  const Capabilities& c = m.capabilities;
+  j["capabilities"] = {{"anytime", c.anytime},       {"upper_bound", c.upperBound},
+                       {"information_rewards", c.informationRewards},
+                       {"exact", c.exact},           {"evidence", c.evidence},
+                       {"incremental", c.incremental}, {"deterministic", c.deterministic},
+                       {"parallel", c.parallel}};
+  json params = json::array();
+  for (const auto& p : m.parameters) {
+    json pj;
+    pj["name"] = p.name;
+    pj["type"] = toString(p.type);
+    pj["default"] = paramValueToJson(p.defaultValue);
+    pj["min"] = boundToJson(p.min);
+    pj["max"] = boundToJson(p.max);
+    pj["choices"] = p.choices;
+    pj["help"] = p.help;
+    params.push_back(pj);
+  }
+  j["parameters"] = params;
+  return j;
+}
+
+}  // namespace
+
+std::string manifestToJson(const PluginManifest& manifest, int indent) { return toJson(manifest).dump(indent); }
+
+void writeManifest(const PluginManifest& manifest, const fs::path& jsonPath) {
+  std::ofstream out(jsonPath);
+  if (!out) throw InputError(jsonPath.string() + ": cannot write the plugin manifest");
+  out << manifestToJson(manifest) << "\n";
+  if (!out) throw InputError(jsonPath.string() + ": error writing the plugin manifest");
+}
+
+PluginManifest readManifest(const fs::path& jsonPath) {
+  std::ifstream in(jsonPath);
+  if (!in) throw InputError(jsonPath.string() + ": cannot open the plugin manifest");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    // e.byte is the offset of the error; report line:col from it
+    std::ifstream again(jsonPath, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>());
+    int line = 1, col = 1;
+    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        col = 1;
+      } else {
+        ++col;
+      }
+    }
+    throw InputError(jsonPath.string() + ":" + std::to_string(line) + ":" + std::to_string(col) +
+                     ": error: malformed plugin manifest: " + e.what());
+  }
+  try {
+    PluginManifest m;
+    m.name = j.at("name").get<std::string>();
+    m.category = parseCategory(j.at("category").get<std::string>());
+    m.version = j.value("version", "");
+    m.summary = j.value("summary", "");
+    m.abi = j.at("abi").get<unsigned>();
+    m.kernelVersion = j.value("kernel_version", "");
+    m.compiler = j.value("compiler", "");
+    m.cxxAbi = j.value("cxx_abi", "");
+    m.library = jsonPath.parent_path() / j.at("library").get<std::string>();
+    if (j.contains("capabilities")) {
+      const json& c = j["capabilities"];
+      Capabilities& k = m.capabilities;
+      k.anytime = c.value("anytime", false);
+      k.upperBound = c.value("upper_bound", false);
+      k.informationRewards = c.value("information_rewards", false);
+      k.exact = c.value("exact", false);
+      k.evidence = c.value("evidence", false);
+      k.incremental = c.value("incremental", false);
+      k.deterministic = c.value("deterministic", true);
+      k.parallel = c.value("parallel", false);
+    }
+    for (const json& pj : j.value("parameters", json::array())) {
+      ParamSpec p;
+      p.name = pj.at("name").get<std::string>();
+      p.type = parseParamType(pj.at("type").get<std::string>());
+      p.defaultValue = paramValueFromJson(pj.at("default"), p.type);
+      p.min = boundFromJson(pj.value("min", json()));
+      p.max = boundFromJson(pj.value("max", json()));
+      p.choices = pj.value("choices", std::vector<std::string>{});
+      p.help = pj.value("help", "");
+      m.parameters.push_back(std::move(p));
+    }
+    return m;
+  } catch (const json::exception& e) {
+    throw InputError(jsonPath.string() + ": error: malformed plugin manifest: " + e.what());
+  } catch (const Error& e) {
+    throw InputError(jsonPath.string() + ": error: malformed plugin manifest: " + e.what());
+  }
+}
+
+std::vector<PluginManifest> discoverPlugins(const std::vector<fs::path>& searchPath) {
+  std::vector<PluginManifest> found;
+  std::set<std::pair<int, std::string>> seen;
+  for (const auto& dir : searchPath) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    std::vector<fs::path> libraries;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+      if (it->path().extension() == ".so") libraries.push_back(it->path());
+    std::sort(libraries.begin(), libraries.end());
+    for (const auto& lib : libraries) {
+      fs::path manifestPath = lib;
+      manifestPath.replace_extension(".json");
+      if (!fs::exists(manifestPath)) {
+        log::warn("{}: no manifest {} beside it; skipped (run semap-manifest on it)", lib.string(),
+                  manifestPath.filename().string());
+        continue;
+      }
+      try {
+        PluginManifest m = readManifest(manifestPath);
+        auto key = std::make_pair(static_cast<int>(m.category), m.name);
+        if (!seen.insert(key).second) {
+          log::debug("{}: {} plugin '{}' is shadowed by one earlier on the search path", lib.string(),
+                     toString(m.category), m.name);
+          continue;
+        }
+        found.push_back(std::move(m));
+      } catch (const Error& e) {
+        log::warn("{}; skipped", e.what());
+      }
+    }
+  }
+  std::stable_sort(found.begin(), found.end(), [](const PluginManifest& a, const PluginManifest& b) {
+    if (a.category != b.category) return a.category < b.category;
+    return a.name < b.name;
+  });
+  return found;
+}
+
+// ---- loading -----------------------------------------------------------------
+
+namespace {
+
+/// Major and minor of "M.m.p"; nullopt when unreadable.
+std::optional<std::pair<int, int>> majorMinor(const char* version) {
+  if (!version) return std::nullopt;
+  int major = 0, minor = 0;
+  char dot = 0;
+  std::istringstream in(version);
+  if (!(in >> major >> dot >> minor) || dot != '.') return std::nullopt;
+  return std::make_pair(major, minor);
+}
+
+/// Finds another ABI number's descriptor symbol, to say what the plugin was built for.
+std::optional<unsigned> otherAbi(const boost::dll::shared_library& lib) {
+  for (unsigned n = 0; n <= 256; ++n) {
+    if (n == SEMAP_PLUGIN_ABI_VERSION) continue;
+    if (lib.has(SEMAP_PLUGIN_SYMBOL_PREFIX + std::to_string(n))) return n;
+  }
+  return std::nullopt;
+}
+
+bool nullOrEmpty(const char* s) { return s == nullptr || *s == '\0'; }
+
+struct Checked {
+  std::shared_ptr<boost::dll::shared_library> library;
+  const semap_plugin_descriptor* descriptor = nullptr;
+  Category category = Category::Solver;
+};
+
+/// Loads the library and checks every descriptor field; nothing of the
+/// plugin's code has run yet except its static initialisers.
+Checked openAndCheck(const fs::path& file) {
+  const std::string f = file.string();
+  auto refuse = [&](const std::string& why) { return PluginError::withMessage(f, f + ": " + why); };
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw refuse("no such plugin file");
+  if (!fs::is_regular_file(file, ec)) throw refuse("is not a regular file");
+
+  Checked c;
+  try {
+    c.library = std::make_shared<boost::dll::shared_library>(file, boost::dll::load_mode::rtld_now |
+                                                                     boost::dll::load_mode::rtld_local);
+  } catch (const std::exception& e) {
+    throw refuse(std::string("is not a loadable shared library (") + e.what() + ")");
+  }
+  const auto& lib = *c.library;
+  if (!lib.has(SEMAP_PLUGIN_SYMBOL_NAME)) {
+    if (auto n = otherAbi(lib)) {
+      if (*n < SEMAP_PLUGIN_ABI_VERSION)
+        throw refuse("was built for plugin ABI " + std::to_string(*n) + ", this kernel has ABI " +
+                     std::to_string(SEMAP_PLUGIN_ABI_VERSION) + "; rebuild the plugin against this semap SDK");
+      throw refuse("was built for plugin ABI " + std::to_string(*n) + ", this kernel has ABI " +
+                   std::to_string(SEMAP_PLUGIN_ABI_VERSION) + "; it needs a newer semap kernel");
+    }
+    throw refuse("has no semap plugin descriptor (no symbol '" SEMAP_PLUGIN_SYMBOL_NAME
+                 "'); declare the plugin with SEMAP_EXPORT_PLUGIN");
+  }
+  const semap_plugin_descriptor* d = nullptr;
+  try {
+    d = &lib.get<const semap_plugin_descriptor>(SEMAP_PLUGIN_SYMBOL_NAME);
+  } catch (const std::exception& e) {
+    throw refuse(std::string("cannot read its descriptor (") + e.what() + ")");
+  }
+  if (d == nullptr) throw refuse("its descriptor symbol is null");
+  c.descriptor = d;
+
+  // Size and alignment first: until they match, no field past the first
+  // three may be read.
+  if (d->abi_version != SEMAP_PLUGIN_ABI_VERSION)
+    throw refuse("its descriptor says plugin ABI " + std::to_string(d->abi_version) + " under the symbol of ABI " +
+                 std::to_string(SEMAP_PLUGIN_ABI_VERSION) + ", this kernel has ABI " +
+                 std::to_string(SEMAP_PLUGIN_ABI_VERSION));
+  if (d->descriptor_size != sizeof(semap_plugin_descriptor) ||
+      d->descriptor_align != alignof(semap_plugin_descriptor))
+    throw refuse("its descriptor is " + std::to_string(d->descriptor_size) + " bytes with alignment " +
+                 std::to_string(d->descriptor_align) + ", this kernel expects " +
+                 std::to_string(sizeof(semap_plugin_descriptor)) + " bytes with alignment " +
+                 std::to_string(alignof(semap_plugin_descriptor)) +
+                 "; it was built against a different semap SDK");
+  if (nullOrEmpty(d->name)) throw refuse("its descriptor has no name");
+  const std::string name = d->name;
+  if (nullOrEmpty(d->category))
+    throw refuse("plugin '" + name + "' declares no category (one of solver, inference, partitioner)");
+  try {
+    c.category = parseCategory(d->category);
+  } catch (const Error& e) {
+    throw refuse("plugin '" + name + "' declares " + e.what());
+  }
+  if (nullOrEmpty(d->compiler) || std::strcmp(d->compiler, SEMAP_COMPILER_TAG) != 0)
+    throw refuse("plugin '" + name + "' was built with compiler '" + (d->compiler ? d->compiler : "") +
+                 "', this kernel with '" SEMAP_COMPILER_TAG "'");
+  if (nullOrEmpty(d->cxx_abi) || std::strcmp(d->cxx_abi, SEMAP_CXX_ABI_TAG) != 0)
+    throw refuse("plugin '" + name + "' was built for the C++ library ABI '" + (d->cxx_abi ? d->cxx_abi : "") +
+                 "', this kernel for '" SEMAP_CXX_ABI_TAG "'");
+  auto theirs = majorMinor(d->kernel_version);
+  auto ours = majorMinor(SEMAP_VERSION_STRING);
+  if (!theirs || !ours || *theirs != *ours)
+    throw refuse("plugin '" + name + "' was built against semap " + (d->kernel_version ? d->kernel_version : "?") +
+                 ", this kernel is semap " SEMAP_VERSION_STRING " (major.minor must match)");
+  if (d->create == nullptr || d->destroy == nullptr)
+    throw refuse("plugin '" + name + "' has no create/destroy functions in its descriptor");
+  return c;
+}
+
+/// True when `p` implements the interface of `category`.
+bool implements(const Plugin* p, Category category) {
+  switch (category) {
+    case Category::Solver: return dynamic_cast<const Solver*>(p) != nullptr;
+    case Category::Inference: return dynamic_cast<const InferenceBackend*>(p) != nullptr;
+    case Category::Partitioner: return dynamic_cast<const Partitioner*>(p) != nullptr;
+  }
+  return false;
+}
+
+std::string describeException(const std::exception& e) {
+  return boost::core::demangle(typeid(e).name()) + ": " + e.what();
+}
+
+}  // namespace
+
+std::shared_ptr<Plugin> loadPluginFile(const fs::path& file) {
+  Checked c = openAndCheck(file);
+  const semap_plugin_descriptor* d = c.descriptor;
+  const std::string f = file.string();
+  const std::string name = d->name;
+  Plugin* raw = nullptr;
+  try {
+    raw = d->create();
+  } catch (const std::exception& e) {
+    throw PluginError::withMessage(name, f + ": plugin '" + name + "': its factory threw " + describeException(e));
+  } catch (...) {
+    throw PluginError::withMessage(name, f + ": plugin '" + name + "': its factory threw an unknown exception");
+  }
+  if (raw == nullptr)
+    throw PluginError::withMessage(name, f + ": plugin '" + name + "': its factory returned no instance");
+  // The deleter holds the library: it stays loaded until the instance is gone.
+  auto destroy = d->destroy;
+  std::shared_ptr<boost::dll::shared_library> library = c.library;
+  std::shared_ptr<Plugin> instance(raw, [destroy, library](Plugin* p) mutable {
+    destroy(p);
+    library.reset();
+  });
+  if (!implements(raw, c.category))
+    throw PluginError::withMessage(name, f + ": plugin '" + name + "' declares category '" + toString(c.category) +
+                                             "' but its class does not implement that interface");
+  return instance;
+}
+
+PluginManifest describePluginFile(const fs::path& file) {
+  Checked c = openAndCheck(file);
+  const semap_plugin_descriptor* d = c.descriptor;
+  PluginManifest m;
+  m.library = file;
+  m.name = d->name;
+  m.category = c.category;
+  m.version = d->version ? d->version : "";
+  m.summary = d->summary ? d->summary : "";
+  m.abi = d->abi_version;
+  m.kernelVersion = d->kernel_version;
+  m.compiler = d->compiler;
+  m.cxxAbi = d->cxx_abi;
+  std::shared_ptr<Plugin> instance = loadPluginFile(file);
+  const std::string f = file.string();
+  try {
+    m.capabilities = instance->capabilities();
+    m.parameters = instance->parameters();
+    PluginInfo info = instance->info();
+    if (info.name != m.name || info.category != m.category)
+      throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "': info() says " +
+                                                 toString(info.category) + " '" + info.name +
+                                                 "', its descriptor " + toString(m.category) + " '" + m.name + "'");
+  } catch (const PluginError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "' threw " + describeException(e));
+  }
+  // Declared parameters must be well-formed: unique names, valid defaults.
+  std::set<std::string> names;
+  for (auto& p : m.parameters) {
+    if (p.name.empty()) throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "' declares a parameter without a name");
+    if (!names.insert(p.name).second)
+      throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "' declares parameter '" + p.name + "' twice");
+    if (p.type == ParamType::Choice && p.choices.empty())
+      throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "': choice parameter '" + p.name + "' has no choices");
+    ParamValue v = p.defaultValue;
+    if (auto err = checkParam(p, v))
+      throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "': the default of " + *err);
+    p.defaultValue = v;
+  }
+  return m;
+}
+
+PluginManifest findPlugin(Category category, const std::string& name, const std::vector<fs::path>& searchPath) {
+  std::vector<PluginManifest> all = discoverPlugins(searchPath);
+  std::vector<std::string> sameCategory;
+  for (const auto& m : all) {
+    if (m.category == category && m.name == name) return m;
+    if (m.category == category) sameCategory.push_back(m.name);
+  }
+  for (const auto& m : all)
+    if (m.name == name)
+      throw PluginError::withMessage(name, "'" + name + "' is a " + toString(m.category) + " plugin, not a " +
+                                               toString(category) + " plugin");
+  std::string dirs;
+  for (const auto& d : searchPath) dirs += (dirs.empty() ? "" : ":") + d.string();
+  std::string msg = "no " + toString(category) + " plugin named '" + name + "'";
+  std::string hint = didYouMean(name, sameCategory);
+  if (!hint.empty()) msg += "; " + hint;
+  if (sameCategory.empty()) {
+    msg += " (no " + toString(category) + " plugins found";
+  } else {
+    msg += " (available:";
+    for (const auto& n : sameCategory) msg += " " + n;
+  }
+  msg += "; searched " + (dirs.empty() ? std::string("nothing") : dirs) + ", set SEMAP_PLUGIN_PATH to add folders)";
+  throw PluginError::withMessage(name, msg);
+}
+
+std::shared_ptr<Plugin> loadPlugin(Category category, const std::string& name) {
+  PluginManifest m = findPlugin(category, name);
+  std::shared_ptr<Plugin> p = loadPluginFile(m.library);
+  PluginInfo info;
+  try {
+    info = p->info();
+  } catch (const std::exception& e) {
+    throw PluginError(name, "info() threw " + describeException(e));
+  }
+  if (info.category != category || info.name != name)
+    throw PluginError(name, m.library.string() + " holds " + toString(info.category) + " plugin '" + info.name +
+                                "', but its manifest says " + toString(category) + " '" + name +
+                                "'; the manifest is stale (rebuild the plugin)");
+  switch (category) {
+    case Category::Solver: return guard(std::dynamic_pointer_cast<Solver>(p));
+    case Category::Inference: return guard(std::dynamic_pointer_cast<InferenceBackend>(p));
+    case Category::Partitioner: return guard(std::dynamic_pointer_cast<Partitioner>(p));
+  }
+  return p;
+}
+
+std::shared_ptr<Solver> loadSolver(const std::string& name) {
+  return std::static_pointer_cast<Solver>(loadPlugin(Category::Solver, name));
+}
+std::shared_ptr<InferenceBackend> loadInferenceBackend(const std::string& name) {
+  return std::static_pointer_cast<InferenceBackend>(loadPlugin(Category::Inference, name));
+}
+std::shared_ptr<Partitioner> loadPartitioner(const std::string& name) {
+  return std::static_pointer_cast<Partitioner>(loadPlugin(Category::Partitioner, name));
+}
+
+}  // namespace semap

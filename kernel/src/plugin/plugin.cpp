@@ -1,0 +1,38 @@
+#include "semap/plugin/plugin.hpp"
+
+#include "semap/core/diagnostics.hpp"
+#include "semap/core/error.hpp"
+#include "semap/plugin/inference.hpp"
+#include "semap/plugin/partitioner.hpp"
+#include "semap/plugin/solver.hpp"
+
+namespace semap {
+
+// Key functions: the vtables and type_info of the plugin interfaces are
+// emitted here, in libsemap, so a plugin's dynamic_cast and the kernel's
+// agree on one type_info object per interface.
+Plugin::~Plugin() = default;
+Solver::~Solver() = default;
+InferenceBackend::~InferenceBackend() = default;
+Partitioner::~Partitioner() = default;
+
+std::string toString(Category category) {
+  switch (category) {
+    case Category::Solver: return "solver";
+    case Category::Inference: return "inference";
+    case Category::Partitioner: return "partitioner";
+  }
+  return "unknown";
+}
+
+Category parseCategory(const std::string& text) {
+  if (text == "solver") return Category::Solver;
+  if (text == "inference") return Category::Inference;
+  if (text == "partitioner") return Category::Partitioner;
+  static const std::vector<std::string> names{"solver", "inference", "partitioner"};
+  std::string hint = didYouMean(text, names);
+  throw InputError("unknown plugin category '" + text + "' (one of solver, inference, partitioner)" +
+                   (hint.empty() ? "" : "; " + hint));
+}
+
+}  // namespace semap
