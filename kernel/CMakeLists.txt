@@ -5,8 +5,12 @@ set(SEMAP_ALL_AREAS core plugin pomdp logic world dsl compile coordinate sim)
 # For working on one area while others are half-written: e.g.
 # -DSEMAP_AREAS="core;plugin;pomdp;logic;world". Empty = all.
 set(SEMAP_AREAS "" CACHE STRING "kernel areas to build (empty = all)")
+set(SEMAP_PARTIAL_KERNEL OFF)
 if(NOT SEMAP_AREAS)
   set(SEMAP_AREAS ${SEMAP_ALL_AREAS})
+else()
+  set(SEMAP_PARTIAL_KERNEL ON)
+  message(STATUS "semap: partial kernel of areas ${SEMAP_AREAS} (the CLI gets only `semap plugins`)")
 endif()
 
 # Generated headers: version and build fingerprint.

@@ -6,6 +6,9 @@ include(GoogleTest)
 
 set(SEMAP_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared CACHE PATH "the shared/ folder with benchmarks and ProbLog programs")
 
+# Broken-plugin fixtures (tests/fixtures/) are built here, outside every plugin folder.
+set(SEMAP_FIXTURE_DIR ${PROJECT_BINARY_DIR}/test-fixtures)
+
 function(semap_add_test_area area)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(NOT sources)
@@ -18,9 +21,11 @@ function(semap_add_test_area area)
     SEMAP_SHARED_DIR="${SEMAP_SHARED_DIR}"
     SEMAP_BINARY_DIR="${PROJECT_BINARY_DIR}"
     SEMAP_PLUGIN_DIR="${SEMAP_PLUGIN_BUILD_DIR}"
+    SEMAP_FIXTURE_DIR="${SEMAP_FIXTURE_DIR}"
+    SEMAP_MANIFEST_TOOL="$<TARGET_FILE:semap-manifest>"
     SEMAP_CLI="$<TARGET_FILE:semap>")
   # the CLI and the plugins must be built before tests that run them
-  add_dependencies(semap_test_${area} semap)
+  add_dependencies(semap_test_${area} semap semap-manifest)
   if(TARGET semap_all_plugins)
     add_dependencies(semap_test_${area} semap_all_plugins)
   endif()
@@ -28,10 +33,16 @@ function(semap_add_test_area area)
     PROPERTIES ENVIRONMENT "SEMAP_PLUGIN_PATH=${SEMAP_PLUGIN_BUILD_DIR}" TIMEOUT 600)
 endfunction()
 
+# SEMAP_TEST_AREAS (a ;-list of folder names) builds only those test folders
+# (plus fixtures); empty = all.
+set(SEMAP_TEST_AREAS "" CACHE STRING "test folders to build (empty = all)")
 file(GLOB test_areas LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${test_areas})
+  get_filename_component(area ${dir} NAME)
+  if(SEMAP_TEST_AREAS AND NOT area IN_LIST SEMAP_TEST_AREAS AND NOT area STREQUAL "fixtures")
+    continue()
+  endif()
   if(IS_DIRECTORY ${dir})
-    get_filename_component(area ${dir} NAME)
     if(EXISTS ${dir}/CMakeLists.txt)
       add_subdirectory(${dir})
     else()
@@ -39,3 +50,7 @@ foreach(dir ${test_areas})
     endif()
   endif()
 endforeach()
+
+if(TARGET semap_test_plugin AND TARGET semap_fixtures)
+  add_dependencies(semap_test_plugin semap_fixtures)
+endif()

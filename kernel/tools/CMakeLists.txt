@@ -1,6 +1,13 @@
 # The `semap` program: one file per group of subcommands (cmd_<area>.cpp).
 file(GLOB semap_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/semap/*.cpp)
+if(SEMAP_PARTIAL_KERNEL)
+  # a kernel of some areas only (kernel/CMakeLists.txt): the plugin commands only
+  set(semap_cli_sources ${CMAKE_CURRENT_SOURCE_DIR}/semap/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/semap/cmd_plugin.cpp)
+endif()
 add_executable(semap ${semap_cli_sources})
+if(SEMAP_PARTIAL_KERNEL)
+  target_compile_definitions(semap PRIVATE SEMAP_CLI_PLUGIN_COMMANDS_ONLY)
+endif()
 target_link_libraries(semap PRIVATE semap_kernel semap_warnings CLI11::CLI11 PkgConfig::TOMLPP)
 set_target_properties(semap PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS semap EXPORT semapTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -92,7 +92,7 @@ class GuardedSolver final : public GuardedBase<Solver> {
     SolveResult r = guarded(name_, "solve()", [&] { return inner_->solve(model, initialBelief, termination, seed, progress); });
     if (r.status == pomdp::SolveStatus::Failed) return r;
     auto bad = [&](const std::string& why) { return PluginError(name_, "solve() returned " + why); };
-    if (r.policy.empty()) throw bad("an empty policy with status " + pomdp::toString(r.status));
+    if (r.policy.empty()) throw bad("an empty policy without reporting failure");
     for (size_t i = 0; i < r.policy.vectors.size(); ++i) {
       const auto& a = r.policy.vectors[i];
       if (a.values.size() != model.numStates())

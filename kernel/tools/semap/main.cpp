@@ -38,11 +38,13 @@ int main(int argc, char** argv) {
   });
 
   cli::registerPluginCommands(app, options);
+#ifndef SEMAP_CLI_PLUGIN_COMMANDS_ONLY  // a partial kernel build (see kernel/CMakeLists.txt)
   cli::registerPomdpCommands(app, options);
   cli::registerLogicCommands(app, options);
   cli::registerDslCommands(app, options);
   cli::registerCompileCommands(app, options);
   cli::registerRunCommands(app, options);
+#endif
 
   try {
     app.parse(argc, argv);
