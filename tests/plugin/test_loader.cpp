@@ -11,6 +11,7 @@
 #include "semap/core/error.hpp"
 #include "semap/plugin/descriptor.hpp"
 #include "semap/plugin/loader.hpp"
+#include "fixture_folder.hpp"
 
 using namespace semap;
 using ::testing::HasSubstr;
@@ -18,7 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fixture(const std::string& kind) { return fs::path(SEMAP_FIXTURE_DIR) / ("fixture-" + kind + ".so"); }
+using test::fixture;
+using test::PluginFolder;
 
 /// The PluginError message of loading `file`, or "" if it loaded.
 std::string refusal(const fs::path& file) {
@@ -47,21 +49,6 @@ pomdp::Model twoStateModel() {
   m.initialBelief = pomdp::Vector::Constant(2, 0.5);
   return m;
 }
-
-/// A temporary plugin folder holding a copy of the good fixture and its manifest.
-struct PluginFolder {
-  fs::path dir;
-  PluginFolder() {
-    dir = fs::temp_directory_path() / ("semap-loader-test-" + std::to_string(::getpid()));
-    fs::create_directories(dir);
-    fs::copy_file(fixture("good"), dir / "libsemap-fixture.so", fs::copy_options::overwrite_existing);
-    writeManifest(describePluginFile(dir / "libsemap-fixture.so"), dir / "libsemap-fixture.json");
-  }
-  ~PluginFolder() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
 
 }  // namespace
 
@@ -209,7 +196,6 @@ TEST(Loader, DiscoversFindsAndLoadsGuardedByName) {
   EXPECT_EQ(found[0].name, "fixture");
   EXPECT_EQ(found[0].library, folder.dir / "libsemap-fixture.so");
 
-  ::setenv("SEMAP_PLUGIN_PATH", folder.dir.c_str(), 1);
   EXPECT_EQ(pluginSearchPath().front(), fs::weakly_canonical(folder.dir));
   auto solver = loadSolver("fixture");
   ASSERT_TRUE(solver);

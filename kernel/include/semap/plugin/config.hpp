@@ -1,0 +1,71 @@
+#pragma once
+/// @file The run configuration: which plugin of each category a run uses,
+/// their parameters, and the general keys of a run. Read from TOML (see
+/// docs/run-config.md) plus `--set section.key=value` overrides; every
+/// problem is reported with file:line:col and, for names, "did you mean".
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "semap/core/diagnostics.hpp"
+#include "semap/plugin/inference.hpp"
+#include "semap/plugin/parameters.hpp"
+#include "semap/plugin/partitioner.hpp"
+#include "semap/plugin/solver.hpp"
+#include "semap/pomdp/termination.hpp"
+
+namespace semap {
+
+/// The plugin chosen for one category and the parameter values given for it.
+struct PluginSelection {
+  std::string name;          ///< plugin name, e.g. "sarsop"
+  ParamSet values;           ///< the values given (checked against the plugin's manifest); defaults not filled in
+  SourceLocation location;   ///< where `name` was set (file:line:col), or empty for the default
+};
+
+/// The general keys of the [solver] section, common to every solver (the
+/// termination condition): timeout, precision, max_iterations.
+const std::vector<ParamSpec>& solveKeys();
+/// The keys of the [run] section: the one table of general run settings.
+const std::vector<ParamSpec>& runKeys();
+
+/// A complete, checked run configuration.
+struct RunConfig {
+  PluginSelection solver{"sarsop", {}, {}};
+  PluginSelection inference{"exact", {}, {}};
+  PluginSelection partitioner{"rooms", {}, {}};
+  ParamSet solve{solveKeys()};  ///< [solver] timeout, precision, max_iterations (defaults filled in)
+  ParamSet run{runKeys()};      ///< [run] keys (defaults filled in)
+  std::string source;           ///< the file it was read from ("" = defaults and overrides only)
+
+  /// Defaults (sarsop, exact, rooms) with `overrides` ("section.key=value") applied.
+  static RunConfig fromOverrides(const std::vector<std::string>& overrides);
+
+  /// The termination condition from [solver] timeout, precision, max_iterations.
+  pomdp::Termination termination() const;
+
+  /// Loads the chosen plugin, guarded, and configures it with the given
+  /// values (defaults for the rest). Throws PluginError / InputError.
+  std::shared_ptr<Solver> makeSolver() const;
+  /// As makeSolver, for the inference backend.
+  std::shared_ptr<InferenceBackend> makeInferenceBackend() const;
+  /// As makeSolver, for the partitioner.
+  std::shared_ptr<Partitioner> makePartitioner() const;
+
+  /// The configuration as TOML (only values that differ from the defaults of
+  /// the general tables, plus every plugin value given), e.g. for run manifests.
+  std::string toToml() const;
+};
+
+/// Reads `path` (TOML) and applies `overrides`. Throws InputError carrying
+/// every diagnostic (file:line:col, the source line, a caret, the hint).
+RunConfig loadRunConfig(const std::string& path, const std::vector<std::string>& overrides = {});
+/// As loadRunConfig, from text; `sourceName` is used in diagnostics.
+RunConfig parseRunConfig(const std::string& text, const std::string& sourceName,
+                         const std::vector<std::string>& overrides = {});
+/// loadRunConfig(path) when `path` is not empty, else RunConfig::fromOverrides:
+/// what a command with --config and --set calls.
+RunConfig runConfigFor(const std::string& path, const std::vector<std::string>& overrides);
+
+}  // namespace semap

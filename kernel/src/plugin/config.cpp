@@ -1,0 +1,350 @@
+// The run configuration (docs/run-config.md). toml++ stays in this file:
+// the public header speaks only in kernel types.
+#include "semap/plugin/config.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <limits>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include "semap/core/error.hpp"
+#include "semap/plugin/loader.hpp"
+
+namespace semap {
+
+const std::vector<ParamSpec>& solveKeys() {
+  static const std::vector<ParamSpec> keys{
+      ParamSpec::real("timeout", 10.0, 0.0, std::nullopt,
+                      "seconds each solve (one partition's POMDP) may take; inf = no limit"),
+      ParamSpec::real("precision", 1e-3, 0.0, std::nullopt,
+                      "stop when upper - lower bound at the initial belief is at most this"),
+      ParamSpec::integer("max_iterations", 0, 0, std::nullopt, "iterations each solve may take; 0 = no limit"),
+  };
+  return keys;
+}
+
+const std::vector<ParamSpec>& runKeys() {
+  static const std::vector<ParamSpec> keys{
+      ParamSpec::integer("steps", 0, 0, 1e9, "length of a simulated run in steps; 0 = the scenario's own"),
+      ParamSpec::integer("runs", 1, 1, 1e6, "independent runs (seeds derived from the root seed) of an experiment"),
+      ParamSpec::integer("max_partition_steps", 25, 1, 1e9,
+                         "steps a partition's policy keeps control before the knowledge layer selects again"),
+      ParamSpec::integer("checkpoint_every", 0, 0, 1e9, "steps between checkpoints; 0 = none"),
+      ParamSpec::string("out", "", "output folder; empty = a new folder under runs/"),
+  };
+  return keys;
+}
+
+namespace {
+
+const std::vector<std::string> kSections{"solver", "inference", "partitioner", "run"};
+
+std::optional<Category> categoryOfSection(const std::string& s) {
+  if (s == "solver") return Category::Solver;
+  if (s == "inference") return Category::Inference;
+  if (s == "partitioner") return Category::Partitioner;
+  return std::nullopt;
+}
+
+/// One `key = value` from the file or from --set, before it is checked.
+struct Entry {
+  std::string section;
+  std::string key;
+  std::optional<ParamValue> value;  ///< from TOML (typed)
+  std::string text;                 ///< from --set (typed by the spec)
+  std::string typeError;            ///< a TOML value of no parameter type (array, table, date)
+  SourceLocation location;
+  bool fromOverride = false;
+};
+
+SourceLocation locationOf(const toml::source_region& r, const std::string& file, int length = 1) {
+  SourceLocation loc;
+  loc.file = file;
+  loc.line = static_cast<int>(r.begin.line);
+  loc.column = static_cast<int>(r.begin.column);
+  loc.length = std::max(1, length);
+  return loc;
+}
+
+/// A TOML value as a parameter value, or the name of what it is instead.
+std::optional<ParamValue> fromToml(const toml::node& node, std::string& what) {
+  if (auto b = node.as_boolean()) return ParamValue(b->get());
+  if (auto i = node.as_integer()) return ParamValue(static_cast<int64_t>(i->get()));
+  if (auto f = node.as_floating_point()) return ParamValue(f->get());
+  if (auto s = node.as_string()) return ParamValue(s->get());
+  if (node.is_array()) what = "an array";
+  else if (node.is_table()) what = "a table";
+  else what = "a date or time";
+  return std::nullopt;
+}
+
+class Builder {
+ public:
+  Builder() : manifests_(discoverPluginsOnce()) {}
+
+  DiagnosticSink sink;
+  std::vector<Entry> entries;
+
+  void readToml(const std::string& text, const std::string& name) {
+    auto buffer = std::make_shared<SourceBuffer>(name, text);
+    sink.addSource(buffer);
+    toml::table root;
+    try {
+      root = toml::parse(text, name);
+    } catch (const toml::parse_error& e) {
+      sink.error(locationOf(e.source(), name), std::string(e.description()));
+      return;
+    }
+    for (auto&& [key, node] : root) {
+      const std::string section(key.str());
+      SourceLocation where = locationOf(key.source(), name, static_cast<int>(section.size()));
+      if (std::find(kSections.begin(), kSections.end(), section) == kSections.end()) {
+        sink.error(where, "unknown section '" + section + "' (one of solver, inference, partitioner, run)",
+                   didYouMean(section, kSections));
+        continue;
+      }
+      auto table = node.as_table();
+      if (!table) {
+        sink.error(where, "'" + section + "' must be a section: write [" + section + "] and its keys below it");
+        continue;
+      }
+      for (auto&& [k, v] : *table) {
+        Entry e;
+        e.section = section;
+        e.key = std::string(k.str());
+        e.location = locationOf(k.source(), name, static_cast<int>(e.key.size()));
+        std::string what;
+        e.value = fromToml(v, what);
+        if (!e.value) e.typeError = what;
+        e.location = locationOf(v.source(), name);  // value errors point at the value
+        keyLocations_[entries.size()] = locationOf(k.source(), name, static_cast<int>(e.key.size()));
+        entries.push_back(std::move(e));
+      }
+    }
+  }
+
+  void readOverride(const std::string& text) {
+    SourceLocation where;
+    where.file = "--set " + text;
+    size_t eq = text.find('=');
+    size_t dot = text.find('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 || dot + 1 == eq) {
+      sink.error(where, "expected section.key=value, e.g. --set solver.timeout=5");
+      return;
+    }
+    Entry e;
+    e.section = text.substr(0, dot);
+    e.key = text.substr(dot + 1, eq - dot - 1);
+    e.text = text.substr(eq + 1);
+    e.location = where;
+    e.fromOverride = true;
+    if (std::find(kSections.begin(), kSections.end(), e.section) == kSections.end()) {
+      sink.error(where, "unknown section '" + e.section + "' (one of solver, inference, partitioner, run)",
+                 didYouMean(e.section, kSections));
+      return;
+    }
+    keyLocations_[entries.size()] = where;
+    entries.push_back(std::move(e));
+  }
+
+  RunConfig build(const std::string& source) {
+    RunConfig cfg;
+    cfg.source = source;
+    // 1. the plugin of each category: the last `name` wins (overrides come last)
+    std::map<std::string, const Entry*> nameEntry;
+    for (const auto& e : entries)
+      if (e.key == "name" && categoryOfSection(e.section)) nameEntry[e.section] = &e;
+    std::map<std::string, const PluginManifest*> chosen;
+    for (const auto& section : {"solver", "inference", "partitioner"}) {
+      PluginSelection& sel = selection(cfg, section);
+      bool mentioned = std::any_of(entries.begin(), entries.end(), [&](const Entry& e) { return e.section == section; });
+      auto it = nameEntry.find(section);
+      if (it != nameEntry.end()) {
+        const Entry& e = *it->second;
+        std::string name;
+        if (e.fromOverride) name = e.text;
+        else if (e.value && std::holds_alternative<std::string>(*e.value)) name = std::get<std::string>(*e.value);
+        else {
+          sink.error(e.location, "'" + std::string(section) + ".name' must be a string, the name of a " + section +
+                                     " plugin");
+          continue;
+        }
+        sel.name = name;
+        sel.location = e.location;
+      }
+      if (!mentioned) continue;  // the default plugin is checked when it is made
+      chosen[section] = findManifest(section, sel, it != nameEntry.end() ? it->second->location : SourceLocation{});
+    }
+    // 2. every other key, checked against its table
+    for (size_t i = 0; i < entries.size(); ++i) {
+      const Entry& e = entries[i];
+      if (e.key == "name" && categoryOfSection(e.section)) continue;
+      const std::vector<ParamSpec>* generalKeys = nullptr;
+      ParamSet* generalTarget = nullptr;
+      if (e.section == "solver") {
+        generalKeys = &solveKeys();
+        generalTarget = &cfg.solve;
+      } else if (e.section == "run") {
+        generalKeys = &runKeys();
+        generalTarget = &cfg.run;
+      }
+      const ParamSpec* spec = nullptr;
+      ParamSet* target = nullptr;
+      if (generalKeys) {
+        auto it = std::find_if(generalKeys->begin(), generalKeys->end(), [&](const ParamSpec& s) { return s.name == e.key; });
+        if (it != generalKeys->end()) {
+          spec = &*it;
+          target = generalTarget;
+        }
+      }
+      const PluginManifest* m = nullptr;
+      if (!spec && categoryOfSection(e.section)) {
+        auto c = chosen.find(e.section);
+        if (c == chosen.end() || c->second == nullptr) continue;  // the plugin itself was already an error
+        m = c->second;
+        auto it = std::find_if(m->parameters.begin(), m->parameters.end(), [&](const ParamSpec& s) { return s.name == e.key; });
+        if (it != m->parameters.end()) {
+          spec = &*it;
+          target = &selection(cfg, e.section).values;
+        }
+      }
+      SourceLocation keyLoc = keyLocations_.count(i) ? keyLocations_[i] : e.location;
+      if (!spec) {
+        std::vector<std::string> names;
+        if (generalKeys)
+          for (const auto& s : *generalKeys) names.push_back(s.name);
+        if (m)
+          for (const auto& s : m->parameters) names.push_back(s.name);
+        if (categoryOfSection(e.section)) names.push_back("name");
+        std::string owner = m ? toString(m->category) + " plugin '" + m->name + "'" : "section [" + e.section + "]";
+        std::string known;
+        for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+        sink.error(keyLoc, "unknown key '" + e.key + "' for " + owner + " (known: " + (known.empty() ? "none" : known) + ")",
+                   didYouMean(e.key, names));
+        continue;
+      }
+      ParamValue value;
+      std::optional<std::string> err;
+      if (e.fromOverride) {
+        err = parseParam(*spec, e.text, value);
+      } else if (!e.value) {
+        err = "parameter '" + spec->name + "' expects a " + toString(spec->type) + " value, got " + e.typeError;
+      } else {
+        value = *e.value;
+        err = checkParam(*spec, value);
+      }
+      if (err) {
+        sink.error(e.location, (m ? "plugin '" + m->name + "': " : std::string()) + *err,
+                   spec->help.empty() ? std::string() : spec->name + ": " + spec->help);
+        continue;
+      }
+      target->set(spec->name, std::move(value));
+    }
+    sink.throwIfErrors();
+    return cfg;
+  }
+
+ private:
+  std::vector<PluginManifest> manifests_;
+  std::map<size_t, SourceLocation> keyLocations_;
+
+  static std::vector<PluginManifest> discoverPluginsOnce() { return discoverPlugins(); }
+
+  static PluginSelection& selection(RunConfig& cfg, const std::string& section) {
+    if (section == "solver") return cfg.solver;
+    if (section == "inference") return cfg.inference;
+    return cfg.partitioner;
+  }
+
+  const PluginManifest* findManifest(const std::string& section, const PluginSelection& sel, const SourceLocation& loc) {
+    Category category = *categoryOfSection(section);
+    std::vector<std::string> names;
+    for (const auto& m : manifests_) {
+      if (m.category == category && m.name == sel.name) return &m;
+      if (m.category == category) names.push_back(m.name);
+    }
+    std::string msg = "no " + section + " plugin named '" + sel.name + "'";
+    for (const auto& m : manifests_)
+      if (m.name == sel.name) msg += " ('" + sel.name + "' is a " + toString(m.category) + " plugin)";
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    msg += names.empty() ? " (no " + section + " plugins found; set SEMAP_PLUGIN_PATH?)" : " (available: " + known + ")";
+    SourceLocation where = loc;
+    if (where.file.empty()) where.file = "[" + section + "]";
+    sink.error(where, msg, didYouMean(sel.name, names));
+    return nullptr;
+  }
+};
+
+}  // namespace
+
+RunConfig parseRunConfig(const std::string& text, const std::string& sourceName, const std::vector<std::string>& overrides) {
+  Builder b;
+  b.readToml(text, sourceName);
+  if (b.sink.hasErrors()) b.sink.throwIfErrors();  // a syntax error: nothing else is meaningful
+  for (const auto& o : overrides) b.readOverride(o);
+  return b.build(sourceName);
+}
+
+RunConfig loadRunConfig(const std::string& path, const std::vector<std::string>& overrides) {
+  auto buffer = SourceBuffer::fromFile(path);
+  return parseRunConfig(buffer->text(), path, overrides);
+}
+
+RunConfig RunConfig::fromOverrides(const std::vector<std::string>& overrides) {
+  Builder b;
+  for (const auto& o : overrides) b.readOverride(o);
+  return b.build("");
+}
+
+RunConfig runConfigFor(const std::string& path, const std::vector<std::string>& overrides) {
+  return path.empty() ? RunConfig::fromOverrides(overrides) : loadRunConfig(path, overrides);
+}
+
+pomdp::Termination RunConfig::termination() const {
+  pomdp::Termination t;
+  double timeout = solve.getReal("timeout");
+  t.timeLimitSeconds = timeout > 0 ? timeout : std::numeric_limits<double>::infinity();
+  t.precision = solve.getReal("precision");
+  int64_t it = solve.getInt("max_iterations");
+  t.maxIterations = it > 0 ? it : std::numeric_limits<int64_t>::max();
+  return t;
+}
+
+std::shared_ptr<Solver> RunConfig::makeSolver() const {
+  auto s = loadSolver(solver.name);
+  s->configure(solver.values);
+  return s;
+}
+
+std::shared_ptr<InferenceBackend> RunConfig::makeInferenceBackend() const {
+  auto b = loadInferenceBackend(inference.name);
+  b->configure(inference.values);
+  return b;
+}
+
+std::shared_ptr<Partitioner> RunConfig::makePartitioner() const {
+  auto p = loadPartitioner(partitioner.name);
+  p->configure(partitioner.values);
+  return p;
+}
+
+std::string RunConfig::toToml() const {
+  std::ostringstream out;
+  auto quoted = [](const std::string& s) { return toString(ParamValue(s)); };
+  out << "[solver]\nname = " << quoted(solver.name) << "\n";
+  for (const auto& [k, v] : solve.values()) out << k << " = " << toString(v) << "\n";
+  for (const auto& [k, v] : solver.values.values()) out << k << " = " << toString(v) << "\n";
+  out << "\n[inference]\nname = " << quoted(inference.name) << "\n";
+  for (const auto& [k, v] : inference.values.values()) out << k << " = " << toString(v) << "\n";
+  out << "\n[partitioner]\nname = " << quoted(partitioner.name) << "\n";
+  for (const auto& [k, v] : partitioner.values.values()) out << k << " = " << toString(v) << "\n";
+  out << "\n[run]\n";
+  for (const auto& [k, v] : run.values()) out << k << " = " << toString(v) << "\n";
+  return out.str();
+}
+
+}  // namespace semap

@@ -1,0 +1,134 @@
+// The run configuration: TOML sections, --set overrides, and every error
+// with file:line:col and "did you mean".
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "fixture_folder.hpp"
+#include "semap/core/error.hpp"
+#include "semap/plugin/config.hpp"
+
+using namespace semap;
+using ::testing::HasSubstr;
+
+namespace {
+/// The rendered diagnostics of a config that must be refused.
+std::string refusal(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    parseRunConfig(text, "run.toml", overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+}  // namespace
+
+TEST(RunConfig, DefaultsWithoutAFile) {
+  RunConfig c = RunConfig::fromOverrides({});
+  EXPECT_EQ(c.solver.name, "sarsop");
+  EXPECT_EQ(c.inference.name, "exact");
+  EXPECT_EQ(c.partitioner.name, "rooms");
+  EXPECT_EQ(c.run.getInt("runs"), 1);
+  pomdp::Termination t = c.termination();
+  EXPECT_EQ(t.timeLimitSeconds, 10.0);
+  EXPECT_EQ(t.maxIterations, std::numeric_limits<int64_t>::max());
+}
+
+TEST(RunConfig, ReadsSectionsAndPluginParameters) {
+  test::PluginFolder folder;
+  RunConfig c = parseRunConfig(
+      "[solver]\nname = \"fixture\"\ntimeout = 2.5\nanswer = 7\nratio = 1\n\n[run]\nsteps = 50\nout = \"x\"\n",
+      "run.toml");
+  EXPECT_EQ(c.solver.name, "fixture");
+  EXPECT_EQ(c.solver.location.str(), "run.toml:2:8");
+  EXPECT_EQ(c.solve.getReal("timeout"), 2.5);
+  EXPECT_EQ(c.solver.values.getInt("answer"), 7);
+  EXPECT_EQ(c.solver.values.getReal("ratio"), 1.0);  // an integer where a real is declared
+  EXPECT_EQ(c.run.getInt("steps"), 50);
+  EXPECT_EQ(c.run.getString("out"), "x");
+  EXPECT_EQ(c.termination().timeLimitSeconds, 2.5);
+
+  auto solver = c.makeSolver();
+  EXPECT_EQ(solver->info().name, "fixture");
+  EXPECT_EQ(solver->params().getInt("answer"), 7);
+  EXPECT_EQ(solver->params().getString("fail"), "none");  // the default filled in
+}
+
+TEST(RunConfig, OverridesWinAndAreChecked) {
+  test::PluginFolder folder;
+  RunConfig c = parseRunConfig("[solver]\nname = \"fixture\"\nanswer = 7\n", "run.toml",
+                               {"solver.answer=9", "solver.timeout=inf", "run.runs=3", "solver.verbose=true"});
+  EXPECT_EQ(c.solver.values.getInt("answer"), 9);
+  EXPECT_TRUE(std::isinf(c.solve.getReal("timeout")));
+  EXPECT_TRUE(c.solver.values.getBool("verbose"));
+  EXPECT_EQ(c.run.getInt("runs"), 3);
+  RunConfig o = RunConfig::fromOverrides({"solver.name=fixture", "solver.fail=std"});
+  EXPECT_EQ(o.solver.name, "fixture");
+  EXPECT_EQ(o.solver.values.getString("fail"), "std");
+  // toToml writes the effective configuration; the solver and run parts read back the same
+  std::string toml = c.toToml();
+  EXPECT_THAT(toml, HasSubstr("[inference]\nname = \"exact\"\n"));
+  std::string solverAndRun = toml.substr(0, toml.find("[inference]")) + toml.substr(toml.find("[run]"));
+  RunConfig back = parseRunConfig(solverAndRun, "again.toml");
+  EXPECT_EQ(back.solver.values.getInt("answer"), 9);
+  EXPECT_TRUE(std::isinf(back.solve.getReal("timeout")));
+  EXPECT_EQ(back.run.getInt("runs"), 3);
+}
+
+TEST(RunConfig, UnknownPluginWithDidYouMean) {
+  test::PluginFolder folder;
+  std::string msg = refusal("[solver]\nname = \"fixtur\"\n");
+  EXPECT_THAT(msg, HasSubstr("run.toml:2:8: error: no solver plugin named 'fixtur'"));
+  EXPECT_THAT(msg, HasSubstr("hint: did you mean 'fixture'?"));
+  EXPECT_THAT(msg, HasSubstr("  name = \"fixtur\"\n         ^"));
+  msg = refusal("", {"solver.name=fixtre"});
+  EXPECT_THAT(msg, HasSubstr("--set solver.name=fixtre: error: no solver plugin named 'fixtre'"));
+}
+
+TEST(RunConfig, UnknownKeysSectionsAndBadSyntax) {
+  test::PluginFolder folder;
+  std::string msg = refusal("[solver]\nname = \"fixture\"\nanswr = 3\n");
+  EXPECT_THAT(msg, HasSubstr("run.toml:3:1: error: unknown key 'answr' for solver plugin 'fixture'"));
+  EXPECT_THAT(msg, HasSubstr("did you mean 'answer'?"));
+  msg = refusal("[run]\nstep = 3\n");
+  EXPECT_THAT(msg, HasSubstr("run.toml:2:1: error: unknown key 'step' for section [run]"));
+  EXPECT_THAT(msg, HasSubstr("did you mean 'steps'?"));
+  msg = refusal("[sovler]\n");
+  EXPECT_THAT(msg, HasSubstr("run.toml:1:2: error: unknown section 'sovler'"));
+  EXPECT_THAT(msg, HasSubstr("did you mean 'solver'?"));
+  msg = refusal("[run]\nsteps = = 3\n");
+  EXPECT_THAT(msg, HasSubstr("run.toml:2:"));
+  msg = refusal("", {"solver.timeout"});
+  EXPECT_THAT(msg, HasSubstr("expected section.key=value"));
+}
+
+TEST(RunConfig, WrongTypesAndRangesPointAtTheValue) {
+  test::PluginFolder folder;
+  std::string msg = refusal("[solver]\nname = \"fixture\"\nanswer = 101\nratio = \"half\"\nverbose = [1]\n");
+  EXPECT_THAT(msg, HasSubstr("run.toml:3:10: error: plugin 'fixture': parameter 'answer' = 101 is out of range [0, 100]"));
+  EXPECT_THAT(msg, HasSubstr("run.toml:4:9: error: plugin 'fixture': parameter 'ratio' expects a real number, got the string \"half\""));
+  EXPECT_THAT(msg, HasSubstr("run.toml:5:11: error: plugin 'fixture': parameter 'verbose' expects a bool value, got an array"));
+  msg = refusal("[solver]\ntimeout = -1\n[run]\nruns = 0\n");
+  EXPECT_THAT(msg, HasSubstr("run.toml:2:11: error: parameter 'timeout' = -1.0 is out of range [0, inf]"));
+  EXPECT_THAT(msg, HasSubstr("run.toml:4:8: error: parameter 'runs' = 0 is out of range [1, 1000000]"));
+  msg = refusal("[solver]\nname = \"fixture\"\nfail = \"sd\"\n");
+  EXPECT_THAT(msg, HasSubstr("did you mean 'std'?"));
+  msg = refusal("", {"run.steps=many"});
+  EXPECT_THAT(msg, HasSubstr("--set run.steps=many: error: parameter 'steps' expects an integer, got 'many'"));
+}
+
+TEST(RunConfig, LoadsAFileAndNamesIt) {
+  test::PluginFolder folder;
+  std::filesystem::path path = folder.dir / "run.toml";
+  std::ofstream(path) << "[run]\nsteps = 12\n";
+  EXPECT_EQ(loadRunConfig(path.string()).run.getInt("steps"), 12);
+  EXPECT_EQ(runConfigFor("", {"run.steps=4"}).run.getInt("steps"), 4);
+  try {
+    loadRunConfig((folder.dir / "missing.toml").string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing.toml: cannot open file"));
+  }
+}
