@@ -20,6 +20,9 @@ struct GlobalOptions {
   std::vector<std::string> overrides;  ///< --set key=value
 };
 
+/// The root seed when --seed is not given.
+constexpr uint64_t kDefaultSeed = 1;
+
 /// Prints "seed: N" to stderr: every run says its root seed.
 void announceSeed(const GlobalOptions& options);
 

@@ -4,7 +4,6 @@
 // value), 2 bad usage (command line), 3 plugin refused or failed, 4 internal error.
 
 #include <iostream>
-#include <random>
 
 #include "commands.hpp"
 #include "semap/core/error.hpp"
@@ -13,7 +12,9 @@
 #include "semap/core/version.hpp"
 
 namespace semap::cli {
-void announceSeed(const GlobalOptions& options) { std::cerr << "seed: " << options.seed << "\n"; }
+void announceSeed(const GlobalOptions& options) {
+  std::cerr << "seed: " << options.seed << (options.seedGiven ? "" : " (default; --seed S to change)") << "\n";
+}
 }  // namespace semap::cli
 
 int main(int argc, char** argv) {
@@ -27,14 +28,17 @@ int main(int argc, char** argv) {
   app.add_option("--threads", options.threads, "worker threads (0 = all cores, 1 = serial)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  auto* seedOption = app.add_option("--seed", options.seed, "root random seed (printed in every run)");
+  auto* seedOption = app.add_option("--seed", options.seed,
+                                    "root random seed, printed in every run (default " +
+                                        std::to_string(cli::kDefaultSeed) + ")");
   app.add_option("--config", options.configFile, "run configuration (TOML)")->check(CLI::ExistingFile);
   app.add_option("--set", options.overrides, "override a config value: key=value (repeatable)");
   app.parse_complete_callback([&] {
     log::setLevel(options.logLevel);
     parallel::setThreads(options.threads);
     options.seedGiven = seedOption->count() > 0;
-    if (!options.seedGiven) options.seed = std::random_device{}();
+    // A fixed default: a run without --seed is reproducible too, and says so.
+    if (!options.seedGiven) options.seed = cli::kDefaultSeed;
   });
 
   cli::registerPluginCommands(app, options);
