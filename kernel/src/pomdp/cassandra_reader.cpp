@@ -688,7 +688,7 @@ std::string stemOf(const std::string& sourceName) {
     const size_t n = std::char_traits<char>::length(ext);
     if (stem.size() > n && stem.compare(stem.size() - n, n, ext) == 0) return stem.substr(0, stem.size() - n);
   }
-  return std::filesystem::path(stem).stem().string();
+  return stem;
 }
 
 }  // namespace
