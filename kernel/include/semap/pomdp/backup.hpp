@@ -11,11 +11,14 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "semap/core/seeder.hpp"
 #include "semap/pomdp/model.hpp"
 #include "semap/pomdp/policy.hpp"
+#include "semap/pomdp/termination.hpp"
 
 namespace semap::pomdp {
 
@@ -179,5 +182,38 @@ std::vector<AlphaVector> blindPolicyVectors(const BackupContext& context, double
                                             int maxIterations = 100000);
 /// The single vector min_{s,a} R(s,a) / (1 - gamma) of Perseus (IR choices null).
 AlphaVector minRewardVector(const BackupContext& context);
+
+// ---- utilities shared by the point-based solver plugins ----------------------
+
+/// Removes exact duplicates (same action, IR choices and values); the first copy is kept.
+void removeDuplicateVectors(std::vector<AlphaVector>& gamma);
+
+/// Beliefs reached by random-action trajectories from b0: each trajectory
+/// restarts at b0 after `depth` steps (or at an impossible step); b0 comes
+/// first and beliefs equal (within 1e-9 in L1) to one already kept are
+/// skipped. Stops at `count` beliefs or after 50*count steps without enough
+/// distinct beliefs, or when `stop` returns true (checked every 64 steps).
+std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const SparseBelief& b0, size_t count,
+                                         int depth, Rng& rng, const std::function<bool()>& stop = {});
+
+/// Watches a pomdp::Termination: time, iterations and the cancel flag.
+class TerminationWatch {
+ public:
+  /// Starts the clock now.
+  explicit TerminationWatch(const Termination& termination) : termination_(termination) {}
+  /// Seconds since construction.
+  double seconds() const { return clock_.seconds(); }
+  /// The reason to stop after `iterations` completed iterations, if any
+  /// (Cancelled, TimeLimit or IterationLimit, in that order).
+  std::optional<SolveStatus> reason(int64_t iterations) const;
+  /// True when the cancel flag is set or the time is up (checked inside iterations).
+  bool interrupted() const;
+  /// The termination being watched.
+  const Termination& termination() const { return termination_; }
+
+ private:
+  Termination termination_;
+  Stopwatch clock_;
+};
 
 }  // namespace semap::pomdp

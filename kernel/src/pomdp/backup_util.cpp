@@ -1,0 +1,120 @@
+// Utilities shared by the point-based solver plugins: de-duplication of
+// vectors, belief sampling by random exploration, and termination checks.
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <unordered_map>
+
+#include "semap/core/error.hpp"
+#include "semap/pomdp/backup.hpp"
+
+namespace semap::pomdp {
+
+namespace {
+
+uint64_t hashCombine(uint64_t h, uint64_t v) { return splitmix64(h ^ (v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2))); }
+
+uint64_t hashVector(const AlphaVector& alpha) {
+  uint64_t h = static_cast<uint64_t>(alpha.action) + 1;
+  for (int c : alpha.irChoices) h = hashCombine(h, static_cast<uint64_t>(c + 2));
+  for (Eigen::Index s = 0; s < alpha.values.size(); ++s) {
+    double v = alpha.values[s];
+    if (v == 0) v = 0;  // -0 == +0
+    uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    h = hashCombine(h, bits);
+  }
+  return h;
+}
+
+bool sameVector(const AlphaVector& a, const AlphaVector& b) {
+  return a.action == b.action && a.irChoices == b.irChoices && a.values.size() == b.values.size() &&
+         a.values == b.values;
+}
+
+// Beliefs equal after rounding to 1e-10 share a key.
+uint64_t hashBelief(const SparseBelief& b) {
+  uint64_t h = 0x51ed270b27bd8fa1ULL;
+  for (size_t k = 0; k < b.size(); ++k) {
+    h = hashCombine(h, static_cast<uint64_t>(b.index[k]));
+    h = hashCombine(h, static_cast<uint64_t>(std::llround(b.mass[k] * 1e10)));
+  }
+  return h;
+}
+
+}  // namespace
+
+void removeDuplicateVectors(std::vector<AlphaVector>& gamma) {
+  std::unordered_multimap<uint64_t, size_t> seen;
+  seen.reserve(gamma.size() * 2);
+  std::vector<AlphaVector> kept;
+  kept.reserve(gamma.size());
+  for (auto& alpha : gamma) {
+    const uint64_t h = hashVector(alpha);
+    bool duplicate = false;
+    auto range = seen.equal_range(h);
+    for (auto it = range.first; it != range.second && !duplicate; ++it) duplicate = sameVector(kept[it->second], alpha);
+    if (duplicate) continue;
+    seen.emplace(h, kept.size());
+    kept.push_back(std::move(alpha));
+  }
+  gamma.swap(kept);
+}
+
+std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const SparseBelief& b0, size_t count,
+                                         int depth, Rng& rng, const std::function<bool()>& stop) {
+  if (b0.size() == 0) throw ModelError("exploreBeliefs: the initial belief is empty");
+  if (depth < 1) depth = 1;
+  std::vector<SparseBelief> beliefs;
+  std::unordered_multimap<uint64_t, size_t> seen;
+  auto keep = [&](const SparseBelief& b) {
+    const uint64_t h = hashBelief(b);
+    auto range = seen.equal_range(h);
+    for (auto it = range.first; it != range.second; ++it)
+      if (l1Distance(beliefs[it->second], b) < 1e-9) return;
+    seen.emplace(h, beliefs.size());
+    beliefs.push_back(b);
+  };
+  keep(b0);
+  std::uniform_int_distribution<int> actionDist(0, context.numActions() - 1);
+  const size_t maxSteps = 50 * std::max<size_t>(count, 1);
+  SparseBelief b = b0, next;
+  int state = sampleState(b0, rng);
+  int step = 0;
+  for (size_t n = 0; beliefs.size() < count && n < maxSteps; ++n) {
+    if ((n & 63) == 0 && stop && stop()) break;
+    if (step >= depth) {
+      b = b0;
+      state = sampleState(b0, rng);
+      step = 0;
+    }
+    const int a = actionDist(rng);
+    const int nextState = sampleNextState(context, state, a, rng);
+    const int o = sampleObservation(context, nextState, a, rng);
+    if (updateBelief(context, b, a, o, next) <= 0) {
+      step = depth;  // numerically impossible: restart the trajectory
+      continue;
+    }
+    keep(next);
+    b.index.swap(next.index);
+    b.mass.swap(next.mass);
+    state = nextState;
+    ++step;
+  }
+  return beliefs;
+}
+
+std::optional<SolveStatus> TerminationWatch::reason(int64_t iterations) const {
+  if (termination_.cancel && termination_.cancel->load()) return SolveStatus::Cancelled;
+  if (clock_.seconds() >= termination_.timeLimitSeconds) return SolveStatus::TimeLimit;
+  if (iterations >= termination_.maxIterations) return SolveStatus::IterationLimit;
+  return std::nullopt;
+}
+
+bool TerminationWatch::interrupted() const {
+  return (termination_.cancel && termination_.cancel->load()) || clock_.seconds() >= termination_.timeLimitSeconds;
+}
+
+}  // namespace semap::pomdp

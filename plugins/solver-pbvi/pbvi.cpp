@@ -1,0 +1,248 @@
+// PBVI: B = {b0}; alternate sweeps of point-based backups over B with an
+// expansion that adds, for each belief, its simulated successor farthest (L1)
+// from B, so |B| at most doubles. Sweeps and expansions run in parallel over
+// the beliefs with per-belief random streams, so --threads 1 gives the same
+// result.
+
+#include "pbvi.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "semap/core/error.hpp"
+#include "semap/core/parallel.hpp"
+#include "semap/core/seeder.hpp"
+#include "semap/pomdp/backup.hpp"
+
+namespace semap::solvers {
+
+using pomdp::AlphaMatrix;
+using pomdp::AlphaVector;
+using pomdp::SparseBelief;
+
+PluginInfo PbviSolver::info() const {
+  return {"pbvi", Category::Solver, "1.0",
+          "PBVI (Pineau, Gordon & Thrun 2003): point-based value iteration with belief expansion, factored IR backups"};
+}
+
+Capabilities PbviSolver::capabilities() const {
+  Capabilities c;
+  c.anytime = true;
+  c.upperBound = false;
+  c.informationRewards = true;
+  c.parallel = true;
+  c.deterministic = true;
+  return c;
+}
+
+std::vector<ParamSpec> PbviSolver::parameters() const {
+  return {
+      ParamSpec::integer("max_beliefs", 3000, 1.0, 1e7, "the belief set stops growing at this size"),
+      ParamSpec::integer("backups", 10, 1.0, 1e6,
+                         "backup sweeps over B between two expansions (fewer if a sweep changes no value by more than the precision)"),
+      ParamSpec::integer("expansions", 0, 0.0, 1e6, "maximum number of expansions (0 = until max_beliefs)"),
+      ParamSpec::choice("initial", "blind", {"blind", "min-reward"},
+                        "initial value function: the blind-policy vectors, or one vector min R/(1-gamma)"),
+  };
+}
+
+namespace {
+
+constexpr double kSameBelief = 1e-9;  // L1 distance under which two beliefs are one
+constexpr size_t kChunk = 256;
+constexpr int kMaxFailedExpansions = 8;  // fruitless expansions in a row before B is final        // beliefs per parallel backup call (interrupt granularity)
+
+ParamSet effectiveParams(const std::vector<ParamSpec>& specs, const ParamSet& set) {
+  ParamSet p(specs);
+  for (const auto& [name, value] : set.values()) p.set(name, value);
+  return p;
+}
+
+// min_j L1(candidate, B[j]) for j < count, stopping early once it is below `floor`.
+double distanceToSet(const SparseBelief& candidate, const std::vector<SparseBelief>& B, size_t count, double floor) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t j = 0; j < count; ++j) {
+    best = std::min(best, pomdp::l1Distance(candidate, B[j]));
+    if (best <= floor) break;
+  }
+  return best;
+}
+
+}  // namespace
+
+SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& initialBelief,
+                              const pomdp::Termination& termination, uint64_t seed, const ProgressCallback& progress) {
+  const ParamSet p = effectiveParams(parameters(), params_);
+  pomdp::TerminationWatch watch(termination);
+  SolveResult result;
+  const pomdp::BackupContext ctx(model);
+  const int S = ctx.numStates();
+  if (initialBelief.size() != S)
+    throw ModelError("pbvi: the initial belief has " + std::to_string(initialBelief.size()) + " entries, the model " +
+                     std::to_string(S) + " states");
+  const Seeder seeder(seed);
+  const size_t maxBeliefs = static_cast<size_t>(p.getInt("max_beliefs"));
+  const int64_t backupsPerExpansion = p.getInt("backups");
+  const int64_t maxExpansions = p.getInt("expansions");
+
+  std::vector<SparseBelief> B{SparseBelief(initialBelief)};
+  std::vector<AlphaVector> gamma;
+  if (p.getString("initial") == "blind")
+    gamma = pomdp::blindPolicyVectors(ctx);
+  else
+    gamma.push_back(pomdp::minRewardVector(ctx));
+  pomdp::removeDuplicateVectors(gamma);
+  AlphaMatrix gm(gamma);
+  std::vector<double> values = pomdp::valuesAt(gm, B);
+
+  int64_t sweeps = 0, expansions = 0;
+  auto report = [&]() {
+    if (!progress) return;
+    SolveProgress pr;
+    pr.seconds = watch.seconds();
+    pr.iteration = sweeps;
+    pr.lowerBound = values[0];
+    pr.alphaVectors = gamma.size();
+    pr.beliefs = B.size();
+    progress(pr);
+  };
+  report();
+
+  bool canGrow = true;
+  int failedExpansions = 0;
+  bool stop = false;
+  result.status = pomdp::SolveStatus::IterationLimit;
+  std::vector<AlphaVector> next;
+  std::vector<double> nextValues;
+  while (!stop) {
+    // ---- backup sweeps over B
+    bool convergedOnB = false;
+    for (int64_t k = 0; k < backupsPerExpansion; ++k) {
+      if (auto why = watch.reason(sweeps)) {
+        result.status = *why;
+        stop = true;
+        break;
+      }
+      next.assign(B.size(), AlphaVector{});
+      nextValues.assign(B.size(), 0.0);
+      size_t done = 0;
+      for (; done < B.size(); done += kChunk) {
+        if (watch.interrupted()) break;
+        const size_t end = std::min(B.size(), done + kChunk);
+        parallel::forEach(done, end, [&](size_t i) {
+          double v = 0;
+          next[i] = pomdp::backup(ctx, gm, B[i], &v);
+          nextValues[i] = v;
+        });
+      }
+      if (done < B.size()) {
+        // interrupted mid-sweep: keep the old vectors with the new ones so far
+        for (size_t i = 0; i < std::min(done, B.size()); ++i) gamma.push_back(std::move(next[i]));
+        pomdp::removeDuplicateVectors(gamma);
+        gm.assign(gamma);
+        values = pomdp::valuesAt(gm, B);
+        result.status = watch.reason(sweeps).value_or(pomdp::SolveStatus::TimeLimit);
+        stop = true;
+        break;
+      }
+      // never lower a belief's value: where the backup is worse, keep the old best vector
+      std::vector<char> oldKept(gamma.size(), 0);
+      for (size_t i = 0; i < B.size(); ++i)
+        if (nextValues[i] < values[i]) {
+          const size_t old = gm.argmax(B[i]);
+          if (!oldKept[old]) {
+            oldKept[old] = 1;
+            next.push_back(gamma[old]);
+          }
+        }
+      ++sweeps;
+      pomdp::removeDuplicateVectors(next);
+      gamma.swap(next);
+      gm.assign(gamma);
+      nextValues = pomdp::valuesAt(gm, B);
+      double change = 0;
+      for (size_t i = 0; i < B.size(); ++i) change = std::max(change, std::abs(nextValues[i] - values[i]));
+      values.swap(nextValues);
+      report();
+      if (change < termination.precision) {
+        convergedOnB = true;
+        break;
+      }
+    }
+    if (stop) break;
+    if (maxExpansions > 0 && expansions >= maxExpansions) canGrow = false;
+    if (B.size() >= maxBeliefs) canGrow = false;
+    if (!canGrow) {
+      if (convergedOnB) {
+        result.status = pomdp::SolveStatus::Converged;
+        break;
+      }
+      continue;
+    }
+
+    // ---- expansion: per belief, the simulated successor farthest from B
+    const size_t m = B.size();
+    std::vector<SparseBelief> candidate(m);
+    std::vector<double> distance(m, 0.0);
+    const std::string streamName = "pbvi.expand." + std::to_string(expansions);
+    bool interrupted = false;
+    for (size_t done = 0; done < m && !interrupted; done += kChunk) {
+      if (watch.interrupted()) {
+        interrupted = true;
+        break;
+      }
+      parallel::forEach(done, std::min(m, done + kChunk), [&](size_t i) {
+        Rng rng = seeder.stream(streamName, i);
+        SparseBelief successor;
+        double best = kSameBelief;
+        for (int a = 0; a < ctx.numActions(); ++a) {
+          const int s = pomdp::sampleState(B[i], rng);
+          const int s2 = pomdp::sampleNextState(ctx, s, a, rng);
+          const int o = pomdp::sampleObservation(ctx, s2, a, rng);
+          if (pomdp::updateBelief(ctx, B[i], a, o, successor) <= 0) continue;
+          const double d = distanceToSet(successor, B, m, best);
+          if (d > best) {
+            best = d;
+            candidate[i] = successor;
+            distance[i] = d;
+          }
+        }
+      });
+    }
+    if (interrupted) {
+      result.status = watch.reason(sweeps).value_or(pomdp::SolveStatus::TimeLimit);
+      break;
+    }
+    size_t added = 0;
+    for (size_t i = 0; i < m && B.size() < maxBeliefs; ++i) {
+      if (distance[i] <= kSameBelief) continue;
+      // not a copy of a belief added earlier in this expansion
+      bool fresh = true;
+      for (size_t j = m; j < B.size() && fresh; ++j) fresh = pomdp::l1Distance(candidate[i], B[j]) > kSameBelief;
+      if (!fresh) continue;
+      B.push_back(std::move(candidate[i]));
+      ++added;
+    }
+    ++expansions;
+    // one sample per action can miss every new belief; give up only after
+    // several fruitless expansions in a row (each draws new samples)
+    failedExpansions = added == 0 ? failedExpansions + 1 : 0;
+    if (failedExpansions >= kMaxFailedExpansions) canGrow = false;
+    std::vector<SparseBelief> grown(B.begin() + static_cast<std::ptrdiff_t>(m), B.end());
+    const std::vector<double> grownValues = pomdp::valuesAt(gm, grown);
+    values.insert(values.end(), grownValues.begin(), grownValues.end());
+  }
+
+  result.policy.numStates = S;
+  result.policy.vectors = std::move(gamma);
+  result.lowerBound = pomdp::valueAt(result.policy.vectors, initialBelief);
+  result.seconds = watch.seconds();
+  result.iterations = sweeps;
+  result.message = std::to_string(B.size()) + " beliefs, " + std::to_string(expansions) + " expansions, " +
+                   std::to_string(sweeps) + " sweeps";
+  return result;
+}
+
+}  // namespace semap::solvers

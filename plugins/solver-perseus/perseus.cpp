@@ -1,0 +1,246 @@
+// Perseus: sample B once, then randomized backup stages in which every belief
+// of B keeps at least its value, until no belief improves by more than the
+// precision. Backups of a batch are computed in parallel; the batch size is a
+// parameter (never the thread count), so --threads 1 gives the same result.
+
+#include "perseus.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "semap/core/error.hpp"
+#include "semap/core/parallel.hpp"
+#include "semap/core/seeder.hpp"
+#include "semap/pomdp/backup.hpp"
+
+namespace semap::solvers {
+
+using pomdp::AlphaMatrix;
+using pomdp::AlphaVector;
+using pomdp::SparseBelief;
+
+PluginInfo PerseusSolver::info() const {
+  return {"perseus", Category::Solver, "1.0",
+          "Perseus (Spaan & Vlassis 2005): randomized point-based value iteration with factored IR backups"};
+}
+
+Capabilities PerseusSolver::capabilities() const {
+  Capabilities c;
+  c.anytime = true;
+  c.upperBound = false;
+  c.informationRewards = true;
+  c.parallel = true;
+  c.deterministic = true;
+  return c;
+}
+
+std::vector<ParamSpec> PerseusSolver::parameters() const {
+  return {
+      ParamSpec::integer("beliefs", 0, 0.0, 1e7,
+                         "number of beliefs sampled by random exploration (0 = automatic: 50*|S| clamped to [500, 10000])"),
+      ParamSpec::integer("depth", 100, 1.0, 1e6, "length of each random-exploration trajectory before it restarts at b0"),
+      ParamSpec::choice("initial", "min-reward", {"min-reward", "blind"},
+                        "initial value function: one vector min R/(1-gamma) (the paper) or the blind-policy vectors"),
+      ParamSpec::integer("batch", 1, 1.0, 4096.0,
+                         "beliefs backed up together per step of a stage (1 = the paper; more backs up in parallel)"),
+      ParamSpec::real("stage_precision", 0.0, 0.0, 1e6,
+                      "stop when a stage improves no belief by more than this (0 = use the termination's precision)"),
+  };
+}
+
+namespace {
+
+constexpr size_t kSweepChunk = 256;  // beliefs per parallel call of a full sweep (interrupt granularity)
+
+ParamSet effectiveParams(const std::vector<ParamSpec>& specs, const ParamSet& set) {
+  ParamSet p(specs);
+  for (const auto& [name, value] : set.values()) p.set(name, value);
+  return p;
+}
+
+}  // namespace
+
+SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector& initialBelief,
+                                 const pomdp::Termination& termination, uint64_t seed,
+                                 const ProgressCallback& progress) {
+  const ParamSet p = effectiveParams(parameters(), params_);
+  pomdp::TerminationWatch watch(termination);
+  SolveResult result;
+  const pomdp::BackupContext ctx(model);
+  const int S = ctx.numStates();
+  if (initialBelief.size() != S)
+    throw ModelError("perseus: the initial belief has " + std::to_string(initialBelief.size()) + " entries, the model " +
+                     std::to_string(S) + " states");
+  const SparseBelief b0(initialBelief);
+  const Seeder seeder(seed);
+
+  size_t count = static_cast<size_t>(p.getInt("beliefs"));
+  if (count == 0) count = static_cast<size_t>(std::clamp(50 * S, 500, 10000));
+  const int depth = static_cast<int>(p.getInt("depth"));
+  const size_t batch = static_cast<size_t>(p.getInt("batch"));
+  const double stagePrecision =
+      p.getReal("stage_precision") > 0 ? p.getReal("stage_precision") : termination.precision;
+
+  Rng exploreRng = seeder.stream("perseus.beliefs");
+  const std::vector<SparseBelief> B =
+      pomdp::exploreBeliefs(ctx, b0, count, depth, exploreRng, [&] { return watch.interrupted(); });
+  const size_t n = B.size();
+
+  std::vector<AlphaVector> V;
+  if (p.getString("initial") == "blind")
+    V = pomdp::blindPolicyVectors(ctx);
+  else
+    V.push_back(pomdp::minRewardVector(ctx));
+  AlphaMatrix Vm(V);
+  std::vector<double> values = pomdp::valuesAt(Vm, B);
+
+  auto report = [&](int64_t iteration) {
+    if (!progress) return;
+    SolveProgress pr;
+    pr.seconds = watch.seconds();
+    pr.iteration = iteration;
+    pr.lowerBound = values[0];  // B[0] is b0
+    pr.alphaVectors = V.size();
+    pr.beliefs = n;
+    progress(pr);
+  };
+  report(0);
+
+  result.status = pomdp::SolveStatus::IterationLimit;
+  int64_t stage = 0;
+  std::vector<size_t> todo;
+  std::vector<double> newValue(n);
+  std::vector<AlphaVector> newV;
+  std::vector<char> oldUsed;
+  bool interrupted = false;
+  for (;;) {
+    if (auto why = watch.reason(stage)) {
+      result.status = *why;
+      break;
+    }
+    Rng stageRng = seeder.stream("perseus.stage", static_cast<uint64_t>(stage));
+    todo.resize(n);
+    std::iota(todo.begin(), todo.end(), size_t{0});
+    std::fill(newValue.begin(), newValue.end(), -std::numeric_limits<double>::infinity());
+    newV.clear();
+    oldUsed.assign(V.size(), 0);
+    std::vector<size_t> chosen;
+    std::vector<SparseBelief> chosenBeliefs;
+    while (!todo.empty()) {
+      if (watch.interrupted()) {
+        interrupted = true;
+        break;
+      }
+      // pick up to `batch` distinct beliefs of B~ at random
+      chosen.clear();
+      const size_t k = std::min(batch, todo.size());
+      for (size_t j = 0; j < k; ++j) {
+        std::uniform_int_distribution<size_t> pick(j, todo.size() - 1);
+        std::swap(todo[j], todo[pick(stageRng)]);
+        chosen.push_back(todo[j]);
+      }
+      chosenBeliefs.clear();
+      for (size_t i : chosen) chosenBeliefs.push_back(B[i]);
+      std::vector<double> backedUpValue;
+      std::vector<AlphaVector> backedUp = pomdp::backupAll(ctx, Vm, chosenBeliefs, &backedUpValue);
+      const size_t firstNew = newV.size();
+      for (size_t j = 0; j < k; ++j) {
+        const size_t i = chosen[j];
+        if (backedUpValue[j] >= values[i]) {
+          newV.push_back(std::move(backedUp[j]));
+        } else {
+          // the backup would lower b's value: keep V_n's best vector at b
+          const size_t old = Vm.argmax(B[i]);
+          if (!oldUsed[old]) {
+            oldUsed[old] = 1;
+            newV.push_back(V[old]);
+          }
+        }
+      }
+      // the new vectors' values on what is left of B~
+      const size_t added = newV.size() - firstNew;
+      parallel::forEach(0, todo.size(), [&](size_t t) {
+        const size_t i = todo[t];
+        double best = newValue[i];
+        for (size_t j = firstNew; j < firstNew + added; ++j) best = std::max(best, B[i].dot(newV[j].values));
+        newValue[i] = best;
+      });
+      // a backed-up belief leaves B~ even when rounding puts its new value a
+      // hair under the old one (it would otherwise be picked forever)
+      for (size_t i : chosen) newValue[i] = std::max(newValue[i], values[i]);
+      // B~ keeps the beliefs whose value has not yet reached V_n's
+      todo.erase(std::remove_if(todo.begin(), todo.end(), [&](size_t i) { return newValue[i] >= values[i]; }),
+                 todo.end());
+    }
+    if (interrupted) {
+      // mid-stage: V_n together with the vectors of V_{n+1} so far is a valid
+      // lower bound at least as high as V_n everywhere
+      for (auto& alpha : newV) V.push_back(std::move(alpha));
+      pomdp::removeDuplicateVectors(V);
+      Vm.assign(V);
+      values = pomdp::valuesAt(Vm, B);
+      result.status = watch.reason(stage).value_or(pomdp::SolveStatus::TimeLimit);
+      break;
+    }
+    ++stage;
+    pomdp::removeDuplicateVectors(newV);
+    AlphaMatrix newVm(newV);
+    std::vector<double> nextValues = pomdp::valuesAt(newVm, B);
+    double improvement = 0;
+    for (size_t i = 0; i < n; ++i) improvement = std::max(improvement, nextValues[i] - values[i]);
+    V.swap(newV);
+    Vm = std::move(newVm);
+    values.swap(nextValues);
+    report(stage);
+    if (improvement >= stagePrecision) continue;
+    // A stage that improves little may only mean its random backups missed
+    // the beliefs where value has yet to propagate (a stage can end after one
+    // backup). Converged only if the Bellman residual on all of B is small;
+    // otherwise the improving vectors of that full sweep join V.
+    std::vector<AlphaVector> sweep(n);
+    std::vector<double> sweepValue(n, 0.0);
+    size_t done = 0;
+    for (; done < n; done += kSweepChunk) {
+      if (watch.interrupted()) break;
+      parallel::forEach(done, std::min(n, done + kSweepChunk), [&](size_t i) {
+        double v = 0;
+        sweep[i] = pomdp::backup(ctx, Vm, B[i], &v);
+        sweepValue[i] = v;
+      });
+    }
+    double residual = 0;
+    size_t joined = 0;
+    for (size_t i = 0; i < std::min(done, n); ++i) {
+      residual = std::max(residual, sweepValue[i] - values[i]);
+      if (sweepValue[i] > values[i] + stagePrecision) {
+        V.push_back(std::move(sweep[i]));
+        ++joined;
+      }
+    }
+    if (joined > 0) {
+      pomdp::removeDuplicateVectors(V);
+      Vm.assign(V);
+      values = pomdp::valuesAt(Vm, B);
+    }
+    if (done < n) {
+      result.status = watch.reason(stage).value_or(pomdp::SolveStatus::TimeLimit);
+      break;
+    }
+    if (residual < stagePrecision) {
+      result.status = pomdp::SolveStatus::Converged;
+      break;
+    }
+  }
+
+  result.policy.numStates = S;
+  result.policy.vectors = std::move(V);
+  result.lowerBound = pomdp::valueAt(result.policy.vectors, initialBelief);
+  result.seconds = watch.seconds();
+  result.iterations = stage;
+  result.message = std::to_string(n) + " beliefs, " + std::to_string(stage) + " stages";
+  return result;
+}
+
+}  // namespace semap::solvers

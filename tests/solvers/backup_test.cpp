@@ -1,0 +1,232 @@
+// Tests of the shared point-based machinery (semap/pomdp/backup.hpp).
+
+#include "semap/pomdp/backup.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "semap/core/error.hpp"
+#include "semap/core/parallel.hpp"
+#include "test_models.hpp"
+
+namespace semap::pomdp {
+namespace {
+
+using semap::testing::roomModel;
+using semap::testing::tigerModel;
+
+SparseBelief tigerBelief(double left) { return SparseBelief(Eigen::Vector2d(left, 1.0 - left)); }
+
+// Point-based value iteration over a fixed belief set, `sweeps` times.
+std::vector<AlphaVector> sweepBackups(const BackupContext& ctx, const std::vector<SparseBelief>& B,
+                                      std::vector<AlphaVector> gamma, int sweeps) {
+  for (int k = 0; k < sweeps; ++k) {
+    AlphaMatrix gm(gamma);
+    gamma = backupAll(ctx, gm, B);
+    removeDuplicateVectors(gamma);
+  }
+  return gamma;
+}
+
+TEST(BackupContext, ProjectionsSumToTransitionRows) {
+  const Model m = roomModel(2, 2);
+  const BackupContext ctx(m);
+  for (int a = 0; a < ctx.numActions(); ++a) {
+    Vector rowSums = Vector::Zero(ctx.numStates());
+    for (int o : ctx.possibleObservations(a)) rowSums += ctx.projection(a, o) * Vector::Ones(ctx.numStates());
+    for (int s = 0; s < ctx.numStates(); ++s) EXPECT_NEAR(rowSums[s], 1.0, 1e-12) << "action " << a << " state " << s;
+  }
+  // moving observes only observation 0; looking can give all of them
+  EXPECT_EQ(ctx.possibleObservations(0), std::vector<int>{0});
+  EXPECT_EQ(ctx.possibleObservations(2).size(), 4u);
+}
+
+TEST(BackupContext, RejectsInconsistentSizes) {
+  Model m = tigerModel();
+  m.reward.resize(2, 2);
+  EXPECT_THROW(BackupContext{m}, ModelError);
+}
+
+TEST(Successors, TigerListenIsBayes) {
+  const Model m = tigerModel();
+  const BackupContext ctx(m);
+  const auto next = successors(ctx, tigerBelief(0.5), 0);
+  ASSERT_EQ(next.size(), 2u);
+  EXPECT_NEAR(next[0].probability + next[1].probability, 1.0, 1e-12);
+  EXPECT_NEAR(next[0].probability, 0.5, 1e-12);
+  // hearing the tiger on the left: b(left) = 0.85
+  EXPECT_NEAR(next[0].belief.dense(2)[0], 0.85, 1e-12);
+  SparseBelief out;
+  const double p = updateBelief(ctx, tigerBelief(0.85), 0, 0, out);
+  EXPECT_NEAR(p, 0.85 * 0.85 + 0.15 * 0.15, 1e-12);
+  EXPECT_NEAR(out.dense(2)[0], 0.85 * 0.85 / p, 1e-12);
+  EXPECT_NEAR(observationProbability(ctx, tigerBelief(0.85), 0, 0), p, 1e-12);
+}
+
+TEST(Successors, ImpossibleObservationGivesZero) {
+  const Model m = roomModel(2, 1);
+  const BackupContext ctx(m);
+  SparseBelief b0(m.initialBelief), out;
+  EXPECT_EQ(updateBelief(ctx, b0, 0, 1, out), 0.0);  // moving never says "yes"
+  EXPECT_EQ(out.size(), 0u);
+}
+
+TEST(InitialBounds, BlindAndMinReward) {
+  const Model m = tigerModel();
+  const BackupContext ctx(m);
+  const auto blind = blindPolicyVectors(ctx);
+  ASSERT_EQ(blind.size(), 3u);
+  // listening forever: -1 / (1 - 0.95) = -20 in both states
+  EXPECT_NEAR(blind[0].values[0], -20.0, 1e-6);
+  EXPECT_NEAR(blind[0].values[1], -20.0, 1e-6);
+  // opening left forever: the state is uniform after the first step
+  const double later = 0.95 * (0.5 * -100 + 0.5 * 10) / 0.05;
+  EXPECT_NEAR(blind[1].values[0], -100 + later, 1e-6);
+  EXPECT_NEAR(blind[1].values[1], 10 + later, 1e-6);
+  const AlphaVector v0 = minRewardVector(ctx);
+  EXPECT_NEAR(v0.values[0], -2000.0, 1e-9);
+  EXPECT_EQ(v0.action, 0);  // listen has the best worst case
+}
+
+TEST(Backup, TigerPointBasedValueIterationReachesOptimum) {
+  const Model m = tigerModel();
+  const BackupContext ctx(m);
+  std::vector<SparseBelief> B;
+  for (int i = 0; i <= 40; ++i) B.push_back(tigerBelief(i / 40.0));
+  const auto gamma = sweepBackups(ctx, B, {minRewardVector(ctx)}, 400);
+  const double v = valueAt(gamma, m.initialBelief);
+  EXPECT_NEAR(v, 19.37, 0.005 * 19.37);
+  // at b0 the best action is to listen
+  EXPECT_EQ(gamma[bestVector(gamma, SparseBelief(m.initialBelief))].action, 0);
+}
+
+TEST(Backup, VectorAndMatrixFormsAgree) {
+  const Model m = roomModel(2, 2);
+  const BackupContext ctx(m);
+  Rng rng(7);
+  const auto B = exploreBeliefs(ctx, SparseBelief(m.initialBelief), 60, 20, rng);
+  const auto gamma = sweepBackups(ctx, B, blindPolicyVectors(ctx), 5);
+  const AlphaMatrix gm(gamma);
+  for (const auto& b : B) {
+    double v1 = 0, v2 = 0;
+    const AlphaVector a1 = backup(ctx, gamma, b.dense(ctx.numStates()), &v1);
+    const AlphaVector a2 = backup(ctx, gm, b, &v2);
+    EXPECT_NEAR(v1, v2, 1e-9);
+    EXPECT_EQ(a1.action, a2.action);
+    EXPECT_EQ(a1.irChoices, a2.irChoices);
+    EXPECT_LT((a1.values - a2.values).cwiseAbs().maxCoeff(), 1e-9);
+    // the reported value is the vector's value at b
+    EXPECT_NEAR(b.dot(a2.values), v2, 1e-9);
+  }
+}
+
+TEST(Backup, IrChoicesFollowBeta) {
+  // one object, two waypoints: commit exactly when the belief exceeds beta = 0.9
+  const Model m = roomModel(2, 1);
+  const BackupContext ctx(m);
+  std::vector<int> choices;
+  Vector b = Vector::Zero(ctx.numStates());
+  b[0] = 0.95;  // robot at w0, object at w0
+  b[1] = 0.05;  // object at w1
+  EXPECT_NEAR(bestInformationChoices(ctx, SparseBelief(b), choices), 0.95 * 1 - 0.05 * 9, 1e-12);
+  EXPECT_EQ(choices, std::vector<int>{0});
+  b[0] = 0.85;
+  b[1] = 0.15;
+  EXPECT_EQ(bestInformationChoices(ctx, SparseBelief(b), choices), 0.0);
+  EXPECT_EQ(choices, std::vector<int>{-1});
+}
+
+TEST(Backup, FactoredIrEqualsFlattenedJointModel) {
+  // Against the same value function, the factored backup and the backup of the
+  // flattened joint-action model give the same value at every belief (their
+  // vectors may differ where actions tie). Gamma evolves by factored sweeps.
+  const Model factored = roomModel(2, 2);
+  const Model flat = flattenInformationRewards(factored);
+  ASSERT_EQ(flat.numActions(), factored.numActions() * 4 * 4);
+  ASSERT_FALSE(flat.hasInformationRewards());
+  const BackupContext fctx(factored), jctx(flat);
+  Rng rng(11);
+  const auto B = exploreBeliefs(fctx, SparseBelief(factored.initialBelief), 120, 30, rng);
+  std::vector<AlphaVector> gamma = {minRewardVector(fctx)};
+  for (int sweep = 0; sweep < 30; ++sweep) {
+    const AlphaMatrix gm(gamma);
+    for (const auto& b : B) {
+      double vf = 0, vj = 0;
+      const AlphaVector af = backup(fctx, gm, b, &vf);
+      const AlphaVector aj = backup(jctx, gm, b, &vj);
+      ASSERT_NEAR(vf, vj, 1e-9) << "sweep " << sweep;
+      ASSERT_NEAR(b.dot(af.values), b.dot(aj.values), 1e-9) << "sweep " << sweep;
+      ASSERT_EQ(af.irChoices.size(), 2u);
+      EXPECT_TRUE(aj.irChoices.empty());
+    }
+    gamma = sweepBackups(fctx, B, gamma, 1);
+  }
+  EXPECT_GT(valueAt(gamma, factored.initialBelief), -2.0);
+}
+
+TEST(Backup, SerialEqualsParallel) {
+  const Model m = roomModel(2, 2);
+  const BackupContext ctx(m);
+  Rng rng(3);
+  const auto B = exploreBeliefs(ctx, SparseBelief(m.initialBelief), 200, 30, rng);
+  const AlphaMatrix gm(sweepBackups(ctx, B, blindPolicyVectors(ctx), 3));
+  const int before = parallel::threads();
+  parallel::setThreads(1);
+  std::vector<double> v1;
+  const auto serial = backupAll(ctx, gm, B, &v1);
+  parallel::setThreads(2);
+  std::vector<double> v2;
+  const auto par = backupAll(ctx, gm, B, &v2);
+  parallel::setThreads(before);
+  ASSERT_EQ(serial.size(), par.size());
+  for (size_t i = 0; i < serial.size(); ++i) {
+    EXPECT_EQ(v1[i], v2[i]);
+    EXPECT_EQ(serial[i].action, par[i].action);
+    EXPECT_TRUE(serial[i].values == par[i].values);
+  }
+}
+
+TEST(Pruning, PointwiseDominatedAndDuplicates) {
+  std::vector<AlphaVector> g(4);
+  g[0].values = Eigen::Vector2d(1, 0);
+  g[1].values = Eigen::Vector2d(0, 1);
+  g[2].values = Eigen::Vector2d(0.5, -1);  // dominated by g[0]
+  g[3].values = Eigen::Vector2d(1, 0);     // equal to g[0]
+  g[3].action = 1;
+  prunePointwiseDominated(g);
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_EQ(g[0].values, Eigen::Vector2d(1, 0));
+  EXPECT_EQ(g[0].action, 0);
+  std::vector<AlphaVector> d(3);
+  d[0].values = Eigen::Vector2d(1, 2);
+  d[1].values = Eigen::Vector2d(1, 2);
+  d[2].values = Eigen::Vector2d(1, 2);
+  d[2].action = 2;
+  removeDuplicateVectors(d);
+  EXPECT_EQ(d.size(), 2u);
+}
+
+TEST(Exploration, DistinctBeliefsFromB0) {
+  const Model m = tigerModel();
+  const BackupContext ctx(m);
+  Rng rng(5);
+  const auto B = exploreBeliefs(ctx, SparseBelief(m.initialBelief), 30, 10, rng);
+  ASSERT_FALSE(B.empty());
+  EXPECT_NEAR(B[0].dense(2)[0], 0.5, 1e-12);
+  for (size_t i = 0; i < B.size(); ++i)
+    for (size_t j = i + 1; j < B.size(); ++j) EXPECT_GT(l1Distance(B[i], B[j]), 1e-9);
+  Rng again(5);
+  const auto B2 = exploreBeliefs(ctx, SparseBelief(m.initialBelief), 30, 10, again);
+  ASSERT_EQ(B.size(), B2.size());
+  for (size_t i = 0; i < B.size(); ++i) EXPECT_EQ(l1Distance(B[i], B2[i]), 0.0);
+}
+
+TEST(Backup, EmptyValueFunctionThrows) {
+  const Model m = tigerModel();
+  const BackupContext ctx(m);
+  EXPECT_THROW(backup(ctx, std::vector<AlphaVector>{}, m.initialBelief), ModelError);
+}
+
+}  // namespace
+}  // namespace semap::pomdp

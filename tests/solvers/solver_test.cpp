@@ -1,0 +1,179 @@
+// The PBVI and Perseus plugins, loaded through the kernel's loader from the
+// build tree's plugin folder: optimum on Tiger, factored IR = flattened joint
+// model, serial = parallel, anytime termination.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "semap/core/parallel.hpp"
+#include "semap/plugin/loader.hpp"
+#include "semap/pomdp/backup.hpp"
+#include "test_models.hpp"
+
+namespace semap {
+namespace {
+
+using semap::testing::roomModel;
+using semap::testing::tigerModel;
+
+std::shared_ptr<Solver> loadSolverPlugin(const std::string& name) {
+  const std::filesystem::path file = std::filesystem::path(SEMAP_PLUGIN_DIR) / ("libsemap-" + name + ".so");
+  std::shared_ptr<Plugin> plugin = loadPluginFile(file);
+  auto solver = std::dynamic_pointer_cast<Solver>(plugin);
+  if (!solver) throw Error(file.string() + " is not a solver");
+  return solver;
+}
+
+// Every parameter at its default, overridden by `values`.
+void configure(Solver& solver, const std::map<std::string, ParamValue>& values = {}) {
+  ParamSet set(solver.parameters());
+  for (const auto& [name, value] : values) set.set(name, value);
+  solver.configure(set);
+}
+
+class SolverPlugin : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SolverPlugin, DeclaresItself) {
+  auto solver = loadSolverPlugin(GetParam());
+  EXPECT_EQ(solver->info().name, GetParam());
+  EXPECT_EQ(solver->info().category, Category::Solver);
+  const Capabilities caps = solver->capabilities();
+  EXPECT_TRUE(caps.anytime);
+  EXPECT_TRUE(caps.informationRewards);
+  EXPECT_TRUE(caps.parallel);
+  EXPECT_FALSE(caps.upperBound);
+  const auto specs = solver->parameters();
+  ASSERT_FALSE(specs.empty());
+  for (const auto& spec : specs) {
+    EXPECT_FALSE(spec.help.empty()) << spec.name;
+    ParamValue v = spec.defaultValue;
+    EXPECT_FALSE(checkParam(spec, v).has_value()) << spec.name << ": default out of its own range";
+  }
+}
+
+TEST_P(SolverPlugin, TigerWithinHalfPercentOfOptimum) {
+  auto solver = loadSolverPlugin(GetParam());
+  configure(*solver);
+  const pomdp::Model m = tigerModel();
+  pomdp::Termination t;
+  t.timeLimitSeconds = 20;
+  t.precision = 1e-4;
+  const SolveResult r = solver->solve(m, m.initialBelief, t, 42);
+  EXPECT_EQ(r.status, pomdp::SolveStatus::Converged) << r.message;
+  EXPECT_NEAR(r.lowerBound, 19.37137, 0.005 * 19.37137) << r.message;
+  EXPECT_FALSE(r.policy.empty());
+  EXPECT_EQ(r.policy.numStates, 2);
+  EXPECT_NEAR(r.policy.value(m.initialBelief), r.lowerBound, 1e-9);
+  EXPECT_EQ(r.policy.action(m.initialBelief), 0);  // listen first
+}
+
+TEST_P(SolverPlugin, FactoredIrMatchesFlattenedJointModel) {
+  auto solver = loadSolverPlugin(GetParam());
+  // belief sets big enough to converge on this 6-state room, small enough to be quick
+  if (GetParam() == "pbvi")
+    configure(*solver, {{"max_beliefs", int64_t{300}}});
+  else
+    configure(*solver, {{"beliefs", int64_t{300}}});
+  const pomdp::Model factored = roomModel(2, 1);
+  const pomdp::Model flat = pomdp::flattenInformationRewards(factored);
+  pomdp::Termination t;
+  t.timeLimitSeconds = 30;
+  t.precision = 1e-4;
+  const SolveResult rf = solver->solve(factored, factored.initialBelief, t, 1);
+  const SolveResult rj = solver->solve(flat, flat.initialBelief, t, 1);
+  EXPECT_EQ(rf.status, pomdp::SolveStatus::Converged) << rf.message;
+  EXPECT_EQ(rj.status, pomdp::SolveStatus::Converged) << rj.message;
+  // both are lower bounds on the same optimum, reached from different belief sets
+  EXPECT_NEAR(rf.lowerBound, rj.lowerBound, 0.01 * std::abs(rj.lowerBound) + 0.01)
+      << rf.message << " | " << rj.message;
+  // the factored vectors carry one IR choice per factor
+  for (const auto& alpha : rf.policy.vectors) {
+    ASSERT_EQ(alpha.irChoices.size(), 1u);
+    EXPECT_GE(alpha.irChoices[0], -1);
+    EXPECT_LT(alpha.irChoices[0], 3);
+  }
+  // at b0 (uniform over 3 places) nothing is worth committing to
+  const auto& best = rf.policy.vectors[rf.policy.best(factored.initialBelief)];
+  EXPECT_EQ(best.irChoices[0], -1);
+  EXPECT_GT(rf.lowerBound, 0.0);  // looking and then committing pays
+}
+
+TEST_P(SolverPlugin, SerialEqualsParallel) {
+  auto solver = loadSolverPlugin(GetParam());
+  configure(*solver);
+  const pomdp::Model m = roomModel(2, 2);
+  pomdp::Termination t;
+  t.maxIterations = 15;
+  const int before = parallel::threads();
+  parallel::setThreads(1);
+  const SolveResult serial = solver->solve(m, m.initialBelief, t, 9);
+  parallel::setThreads(2);
+  const SolveResult par = solver->solve(m, m.initialBelief, t, 9);
+  parallel::setThreads(before);
+  EXPECT_EQ(serial.lowerBound, par.lowerBound);
+  ASSERT_EQ(serial.policy.size(), par.policy.size());
+  for (size_t i = 0; i < serial.policy.size(); ++i) {
+    EXPECT_EQ(serial.policy.vectors[i].action, par.policy.vectors[i].action);
+    EXPECT_EQ(serial.policy.vectors[i].irChoices, par.policy.vectors[i].irChoices);
+    EXPECT_TRUE(serial.policy.vectors[i].values == par.policy.vectors[i].values) << "vector " << i;
+  }
+}
+
+TEST_P(SolverPlugin, SeedChangesNothingButSampling) {
+  auto solver = loadSolverPlugin(GetParam());
+  configure(*solver);
+  const pomdp::Model m = roomModel(2, 2);
+  pomdp::Termination t;
+  t.maxIterations = 10;
+  const SolveResult a = solver->solve(m, m.initialBelief, t, 5);
+  const SolveResult b = solver->solve(m, m.initialBelief, t, 5);
+  EXPECT_EQ(a.lowerBound, b.lowerBound);
+  EXPECT_EQ(a.policy.size(), b.policy.size());
+  EXPECT_EQ(a.iterations, 10);
+  EXPECT_EQ(a.status, pomdp::SolveStatus::IterationLimit);
+}
+
+TEST_P(SolverPlugin, CancelledBeforeStartReturnsTheInitialBound) {
+  auto solver = loadSolverPlugin(GetParam());
+  configure(*solver);
+  const pomdp::Model m = tigerModel();
+  std::atomic<bool> cancel{true};
+  pomdp::Termination t;
+  t.cancel = &cancel;
+  const SolveResult r = solver->solve(m, m.initialBelief, t, 1);
+  EXPECT_EQ(r.status, pomdp::SolveStatus::Cancelled);
+  ASSERT_FALSE(r.policy.empty());
+  EXPECT_LE(r.lowerBound, 19.38);  // a valid lower bound
+}
+
+TEST_P(SolverPlugin, TimeLimitGivesAUsableLowerBound) {
+  auto solver = loadSolverPlugin(GetParam());
+  configure(*solver);
+  const pomdp::Model m = roomModel(3, 3);
+  pomdp::Termination t;
+  t.timeLimitSeconds = 0.3;
+  t.precision = 0;
+  const SolveResult r = solver->solve(m, m.initialBelief, t, 1);
+  EXPECT_EQ(r.status, pomdp::SolveStatus::TimeLimit) << r.message;
+  ASSERT_FALSE(r.policy.empty());
+  // never below the value of the worst start it began from
+  EXPECT_GE(r.lowerBound, pomdp::minRewardVector(pomdp::BackupContext(m)).values[0] - 1e-9);
+  EXPECT_NEAR(r.policy.value(m.initialBelief), r.lowerBound, 1e-9);
+}
+
+TEST_P(SolverPlugin, RejectsABeliefOfTheWrongSize) {
+  auto solver = loadSolverPlugin(GetParam());
+  configure(*solver);
+  const pomdp::Model m = tigerModel();
+  EXPECT_THROW(solver->solve(m, pomdp::Vector::Ones(3) / 3, {}, 1), Error);
+}
+
+INSTANTIATE_TEST_SUITE_P(PointBased, SolverPlugin, ::testing::Values("pbvi", "perseus"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+}  // namespace
+}  // namespace semap
