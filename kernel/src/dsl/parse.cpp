@@ -1,0 +1,470 @@
+// ANTLR4 parse tree -> AST for one world file. Syntax errors are collected by
+// a custom error listener into the DiagnosticSink, rewritten to read like a
+// compiler's ("unexpected 'x'; expected a name") with a "did you mean" for a
+// misspelt keyword.
+
+#include <antlr4-runtime.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <set>
+
+#include "SemapWorldLexer.h"
+#include "SemapWorldParser.h"
+#include "ast.hpp"
+
+namespace semap::dsl::ast {
+namespace {
+
+constexpr size_t kNoToken = static_cast<size_t>(-1);  // index of a token the parser conjured
+
+using P = semap_dsl_gen::SemapWorldParser;
+
+std::string quoteToken(const std::string& text) {
+  if (text == "<EOF>") return "end of file";
+  std::string t = text;
+  if (t.size() > 40) t = t.substr(0, 37) + "...";
+  for (auto& c : t)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  return "'" + t + "'";
+}
+
+/// A readable name for a token type: 'room' for keywords, "a name" for ID, ...
+std::string describeTokenType(const antlr4::dfa::Vocabulary& vocabulary, size_t type) {
+  if (type == antlr4::Token::EOF) return "end of file";
+  std::string literal = vocabulary.getLiteralName(type);
+  if (!literal.empty()) return literal;
+  std::string symbolic = vocabulary.getSymbolicName(type);
+  if (symbolic == "ID") return "a name";
+  if (symbolic == "NUMBER") return "a number";
+  if (symbolic == "STRING") return "a string";
+  if (symbolic == "KNOWLEDGE" || symbolic == "UNCLOSED_KNOWLEDGE") return "'knowledge { ... }'";
+  return symbolic;
+}
+
+class CollectingListener : public antlr4::BaseErrorListener {
+ public:
+  CollectingListener(const SourceBuffer& source, DiagnosticSink& sink) : source_(source), sink_(sink) {}
+
+  void syntaxError(antlr4::Recognizer* recognizer, antlr4::Token* offending, size_t line, size_t charPositionInLine,
+                   const std::string& msg, std::exception_ptr) override {
+    ++count;
+    SourceLocation loc{source_.name(), static_cast<int>(line), static_cast<int>(charPositionInLine) + 1, 1};
+    auto* parser = dynamic_cast<antlr4::Parser*>(recognizer);
+    if (!parser) {  // lexer
+      std::string text = msg;
+      const std::string prefix = "token recognition error at: ";
+      if (text.rfind(prefix, 0) == 0) text = text.substr(prefix.size());
+      if (!text.empty() && text.front() == '\'') text = text.substr(1, text.size() >= 2 ? text.size() - 2 : 0);
+      if (!text.empty() && text[0] == '"')
+        sink_.error(loc, "unterminated string", "close it with '\"' on the same line");
+      else if (text.rfind("/*", 0) == 0)
+        sink_.error(loc, "unterminated comment", "close it with '*/'");
+      else
+        sink_.error(loc, "unexpected character " + quoteToken(text.substr(0, 1)),
+                    "names are letters, digits and '_'; comments start with '//' or '#'");
+      return;
+    }
+    std::string got = offending ? offending->getText() : "";
+    if (offending) loc.length = std::max<int>(1, static_cast<int>(got.size()));
+    if (offending && offending->getType() == antlr4::Token::EOF) loc.length = 1;
+    const auto& vocabulary = parser->getVocabulary();
+
+    // the tokens the parser would have accepted here
+    std::vector<std::string> expected;
+    std::vector<std::string> keywords;
+    bool expectsName = false;
+    try {
+      antlr4::misc::IntervalSet set = parser->getExpectedTokens();
+      for (size_t t : set.toList()) {
+        std::string d = describeTokenType(vocabulary, t);
+        if (d == "a name") expectsName = true;
+        expected.push_back(d);
+        std::string lit = vocabulary.getLiteralName(t);
+        if (lit.size() > 2) keywords.push_back(lit.substr(1, lit.size() - 2));
+      }
+    } catch (...) {
+    }
+    std::sort(expected.begin(), expected.end());
+    expected.erase(std::unique(expected.begin(), expected.end()), expected.end());
+
+    std::string message;
+    std::string hint;
+    if (msg.rfind("missing ", 0) == 0 && !expected.empty()) {
+      message = "missing " + (expected.size() == 1 ? expected[0] : std::string("token")) + " before " + quoteToken(got);
+    } else {
+      message = "unexpected " + quoteToken(got);
+    }
+    if (!expected.empty()) {
+      if (expected.size() <= 6) {
+        std::string list;
+        for (size_t i = 0; i < expected.size(); ++i)
+          list += (i == 0 ? "" : (i + 1 == expected.size() ? " or " : ", ")) + expected[i];
+        message += "; expected " + list;
+      } else if (parser->getContext() && dynamic_cast<P::FileContext*>(parser->getContext())) {
+        message += "; expected a statement (room, placement, door, object, robot, sensor, scenario, ...)";
+      } else {
+        message += "; expected one of " + std::to_string(expected.size()) + " keywords";
+      }
+    }
+    if (offending && offending->getType() == P::ID) {
+      std::string guess = closestMatch(got, keywords);
+      if (!guess.empty()) hint = "did you mean '" + guess + "'?";
+    } else if (offending && expectsName && !vocabulary.getLiteralName(offending->getType()).empty()) {
+      hint = quoteToken(got) + " is a keyword and cannot be used as a name";
+    }
+    sink_.error(loc, message, hint);
+  }
+
+  int count = 0;
+
+ private:
+  const SourceBuffer& source_;
+  DiagnosticSink& sink_;
+};
+
+/// True when the subtree holds a syntax error (an error node, a conjured
+/// missing token, or a rule that ended in a recognition exception).
+bool broken(antlr4::tree::ParseTree* tree) {
+  if (!tree) return true;
+  if (dynamic_cast<antlr4::tree::ErrorNode*>(tree)) return true;
+  if (auto* term = dynamic_cast<antlr4::tree::TerminalNode*>(tree)) {
+    auto* tok = term->getSymbol();
+    return tok == nullptr || tok->getTokenIndex() == kNoToken;
+  }
+  if (auto* rule = dynamic_cast<antlr4::ParserRuleContext*>(tree)) {
+    if (rule->exception) return true;
+  }
+  for (auto* child : tree->children)
+    if (broken(child)) return true;
+  return false;
+}
+
+class Builder {
+ public:
+  Builder(const SourceBuffer& source, DiagnosticSink& sink) : source_(source), sink_(sink) {}
+
+  SourceLocation at(antlr4::Token* tok) const {
+    SourceLocation loc{source_.name(), 0, 0, 1};
+    if (!tok) return loc;
+    loc.line = static_cast<int>(tok->getLine());
+    loc.column = static_cast<int>(tok->getCharPositionInLine()) + 1;
+    loc.length = std::max<int>(1, static_cast<int>(tok->getText().size()));
+    return loc;
+  }
+  SourceLocation at(antlr4::tree::TerminalNode* node) const { return at(node ? node->getSymbol() : nullptr); }
+  SourceLocation at(antlr4::ParserRuleContext* ctx) const { return at(ctx ? ctx->getStart() : nullptr); }
+
+  Name name(antlr4::tree::TerminalNode* node) const {
+    return node ? Name{node->getText(), at(node)} : Name{};
+  }
+
+  Quantity quantity(P::QuantityContext* ctx) const {
+    Quantity q;
+    q.loc = at(ctx->NUMBER());
+    q.text = ctx->NUMBER()->getText();
+    q.value = std::strtod(q.text.c_str(), nullptr);
+    q.unitLoc = q.loc;
+    if (auto* u = ctx->unit()) {
+      q.unitLoc = at(u);
+      if (u->ID()) {
+        q.unit = u->getStart()->getText() == "per" ? "per " + u->ID()->getText() : u->ID()->getText();
+      } else if (u->getStop() && u->getStop()->getText() == "step") {
+        q.unit = "per step";
+      } else {
+        q.unit = u->getText();
+      }
+      if (auto* stop = u->getStop()) {
+        if (stop->getLine() == u->getStart()->getLine())
+          q.unitLoc.length = static_cast<int>(stop->getCharPositionInLine() + stop->getText().size() -
+                                              u->getStart()->getCharPositionInLine());
+      }
+    }
+    return q;
+  }
+
+  Point point(P::PointContext* ctx) const {
+    auto qs = ctx->quantity();
+    Point p;
+    p.loc = at(ctx);
+    p.x = quantity(qs.at(0));
+    p.y = quantity(qs.at(1));
+    return p;
+  }
+
+  Setting setting(P::SettingContext* ctx) const {
+    Setting s;
+    auto* key = ctx->settingKey();
+    for (size_t i = 0; i < key->children.size(); ++i) s.key += (i ? " " : "") + key->children[i]->getText();
+    s.loc = at(key);
+    auto* stop = key->getStop();
+    if (stop && stop->getLine() == key->getStart()->getLine())
+      s.loc.length = static_cast<int>(stop->getCharPositionInLine() + stop->getText().size() -
+                                      key->getStart()->getCharPositionInLine());
+    s.value = quantity(ctx->quantity());
+    return s;
+  }
+
+  void statement(P::StatementContext* st, File& f) {
+    if (auto* c = st->worldDecl()) {
+      f.worldNames.push_back(name(c->ID()));
+    return;
+    }
+    if (auto* c = st->importDecl()) {
+      std::string raw = c->STRING()->getText();
+      std::string path;
+      for (size_t i = 1; i + 1 < raw.size(); ++i) {
+        if (raw[i] == '\\' && i + 2 < raw.size()) ++i;
+        path += raw[i];
+      }
+      f.imports.push_back({path, at(c->STRING())});
+    return;
+    }
+    if (auto* c = st->roomDecl()) {
+      Room r{name(c->ID())};
+      for (auto* p : c->roomPlacement()) f.placements.push_back({name(p->ID()), r.name, point(p->point())});
+      f.rooms.push_back(r);
+    return;
+    }
+    if (auto* c = st->placementDecl()) {
+      auto ids = c->ID();
+      f.placements.push_back({name(ids.at(0)), name(ids.at(1)), point(c->point())});
+    return;
+    }
+    if (auto* c = st->connectionDecl()) {
+      Connection k;
+      k.kind = c->kind->getText();
+      k.loc = at(c->kind);
+      auto ids = c->ID();
+      k.a = name(ids.at(0));
+      k.b = name(ids.at(1));
+      if (c->point()) k.at = point(c->point());
+      if (c->quantity()) k.length = quantity(c->quantity());
+      f.connections.push_back(k);
+    return;
+    }
+    if (auto* c = st->objectDecl()) {
+      Object o;
+      o.name = name(c->ID());
+      for (auto* item : c->objectItem()) {
+        std::string head = item->getStart()->getText();
+        if (head == "kind") {
+          o.kinds.push_back(name(item->ID(0)));
+        } else if (head == "volume") {
+          o.volumes.push_back(quantity(item->quantity()));
+        } else {
+          o.restricted = true;
+          auto& list = item->where->getText() == "at" ? o.onlyAt : o.onlyIn;
+          for (auto* id : item->ID()) list.push_back(name(id));
+        }
+      }
+      f.objects.push_back(o);
+    return;
+    }
+    if (auto* c = st->robotDecl()) {
+      Robot r;
+      r.loc = at(c);
+      if (c->ID()) r.name = name(c->ID());
+      for (auto* item : c->robotItem()) {
+        std::string head = item->getStart()->getText();
+        if (item->setting()) r.settings.push_back(setting(item->setting()));
+        else if (head == "start") r.starts.push_back(name(item->ID()));
+        else r.grippers.push_back(at(item));
+      }
+      f.robots.push_back(r);
+    return;
+    }
+    if (auto* c = st->sensorDecl()) {
+      Sensor s;
+      s.loc = at(c);
+      for (auto* set : c->setting()) s.settings.push_back(setting(set));
+      f.sensors.push_back(s);
+    return;
+    }
+    if (auto* c = st->partitionsDecl()) {
+      PartitionsBy p;
+      p.loc = at(c);
+      p.partitioner = name(c->ID());
+      for (auto* param : c->param()) {
+        Param x;
+        x.name = name(param->ID());
+        std::string v = param->paramValue()->getText();
+        if (param->paramValue()->STRING() && v.size() >= 2) v = v.substr(1, v.size() - 2);
+        x.value = v;
+        x.valueLoc = at(param->paramValue());
+        p.params.push_back(x);
+      }
+      f.partitionsBy.push_back(p);
+    return;
+    }
+    if (auto* c = st->partitionDecl()) {
+      auto ids = c->ID();
+      Partition p;
+      p.name = name(ids.at(0));
+      for (size_t i = 1; i < ids.size(); ++i) p.placements.push_back(name(ids[i]));
+      f.partitions.push_back(p);
+    return;
+    }
+    if (auto* c = st->beliefDecl()) {
+      Belief b;
+      b.loc = at(c);
+      for (auto* item : c->beliefItem()) {
+        std::string head = item->getStart()->getText();
+        if (item->setting()) {
+          b.settings.push_back(setting(item->setting()));
+        } else if (head == "initial") {
+          b.initial.push_back(name(item->ID()));
+        } else {
+          Prior pr;
+          pr.object = name(item->ID());
+          for (auto* e : item->priorEntry()) pr.entries.push_back({name(e->ID()), quantity(e->quantity())});
+          b.priors.push_back(pr);
+        }
+      }
+      f.beliefs.push_back(b);
+    return;
+    }
+    if (auto* c = st->objectiveDecl()) {
+      Objective o;
+      o.loc = at(c);
+      if (auto* t = c->task()) {
+        o.task = true;
+        auto ids = t->ID();
+        o.carried = name(ids.at(0));
+        o.relation = name(ids.at(1));
+        o.target = name(ids.at(2));
+      }
+      for (auto* set : c->setting()) o.settings.push_back(setting(set));
+      f.objectives.push_back(o);
+    return;
+    }
+    if (auto* c = st->discountDecl()) {
+      f.discounts.push_back(quantity(c->quantity()));
+    return;
+    }
+    if (auto* c = st->knowledgeDecl()) {
+      auto* tok = c->KNOWLEDGE() ? c->KNOWLEDGE()->getSymbol() : c->UNCLOSED_KNOWLEDGE()->getSymbol();
+      std::string text = tok->getText();
+      size_t open = text.find('{');
+      // location of the first character after '{'
+      SourceLocation loc = at(tok);
+      loc.length = 1;
+      for (size_t i = 0; i <= open && i < text.size(); ++i) {
+        if (text[i] == '\n') {
+          ++loc.line;
+          loc.column = 1;
+        } else {
+          ++loc.column;
+        }
+      }
+      if (c->UNCLOSED_KNOWLEDGE()) {
+        SourceLocation brace = loc;
+        brace.column = std::max(1, brace.column - 1);
+        sink_.error(brace, "this knowledge block is never closed", "end it with '}' (braces inside must balance)");
+        f.syntaxErrors = true;
+        return;
+      }
+      f.knowledge.push_back({text.substr(open + 1, text.size() - open - 2), loc});
+    return;
+    }
+    if (auto* c = st->scenarioDecl()) {
+      Scenario s;
+      s.name = name(c->ID());
+      for (auto* item : c->scenarioItem()) {
+        std::string head = item->getStart()->getText();
+        if (item->setting()) {
+          s.settings.push_back(setting(item->setting()));
+          continue;
+        }
+        std::vector<Locate> list;
+        for (auto* l : item->locate()) list.push_back({name(l->ID(0)), name(l->ID(1))});
+        if (head == "initially") {
+          s.initially.push_back(list);
+        } else {
+          Scenario::Moves m;
+          m.step = quantity(item->quantity());
+          m.moves = list;
+          m.loc = at(item);
+          s.moves.push_back(m);
+        }
+      }
+      f.scenarios.push_back(s);
+    }
+  }
+
+  /// The name a broken statement declares, when readable.
+  static std::string declaredName(P::StatementContext* st) {
+    antlr4::tree::TerminalNode* id = nullptr;
+    if (auto* room = st->roomDecl()) id = room->ID();
+    if (auto* placement = st->placementDecl()) id = placement->ID().empty() ? nullptr : placement->ID(0);
+    if (auto* object = st->objectDecl()) id = object->ID();
+    if (auto* partition = st->partitionDecl()) id = partition->ID().empty() ? nullptr : partition->ID(0);
+    if (auto* scenario = st->scenarioDecl()) id = scenario->ID();
+    if (!id || !id->getSymbol() || id->getSymbol()->getTokenIndex() == kNoToken) return {};
+    return id->getText();
+  }
+
+ private:
+  const SourceBuffer& source_;
+  DiagnosticSink& sink_;
+};
+
+}  // namespace
+
+ParseResult parse(const SourceBuffer& source, DiagnosticSink& sink) {
+  ParseResult result;
+  result.file.path = source.name();
+  antlr4::ANTLRInputStream input;
+  try {
+    input.load(source.text());
+  } catch (const std::exception&) {
+    // the runtime decodes UTF-8 and throws on invalid bytes
+    size_t line = 1, col = 1, i = 0;
+    const std::string& t = source.text();
+    // find the first byte that is not valid UTF-8 to point at it
+    while (i < t.size()) {
+      unsigned char c = static_cast<unsigned char>(t[i]);
+      size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+      bool ok = n > 0 && i + n <= t.size();
+      for (size_t k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(t[i + k]) >> 6) == 0x2;
+      if (!ok) break;
+      if (c == '\n') {
+        ++line;
+        col = 1;
+      } else {
+        ++col;
+      }
+      i += n;
+    }
+    sink.error({source.name(), static_cast<int>(line), static_cast<int>(col), 1}, "the file is not valid UTF-8 text");
+    result.file.syntaxErrors = true;
+    return result;
+  }
+  semap_dsl_gen::SemapWorldLexer lexer(&input);
+  CollectingListener listener(source, sink);
+  lexer.removeErrorListeners();
+  lexer.addErrorListener(&listener);
+  antlr4::CommonTokenStream tokens(&lexer);
+  P parser(&tokens);
+  parser.removeErrorListeners();
+  parser.addErrorListener(&listener);
+  P::FileContext* tree = parser.file();
+  Builder builder(source, sink);
+  for (auto* st : tree->statement()) {
+    if (broken(st)) {
+      // rooms in a broken room block still declare their placements' names
+      std::string n = Builder::declaredName(st);
+      if (!n.empty()) result.brokenNames.push_back(n);
+      if (auto* room = st->roomDecl())
+        for (auto* p : room->roomPlacement())
+          if (p->ID() && p->ID()->getSymbol()->getTokenIndex() != kNoToken)
+            result.brokenNames.push_back(p->ID()->getText());
+      continue;
+    }
+    builder.statement(st, result.file);
+  }
+  if (listener.count > 0) result.file.syntaxErrors = true;
+  return result;
+}
+
+}  // namespace semap::dsl::ast
