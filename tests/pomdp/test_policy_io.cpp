@@ -1,0 +1,70 @@
+// .policy XML: round trip, SARSOP's own forms, and errors with line:col.
+
+#include <gtest/gtest.h>
+
+#include "semap/core/error.hpp"
+#include "semap/pomdp/policy_io.hpp"
+
+using namespace semap;
+using namespace semap::pomdp;
+
+TEST(PolicyIo, RoundTripKeepsValuesActionsAndIrChoices) {
+  Policy p;
+  p.numStates = 3;
+  AlphaVector a;
+  a.values = Vector(3);
+  a.values << -81.59752, 3.0144823e-5, 1.0 / 3;
+  a.action = 2;
+  a.irChoices = {-1, 1};
+  p.vectors.push_back(a);
+  a.values << 1, 2, 3;
+  a.action = 0;
+  a.irChoices = {0, -1};
+  p.vectors.push_back(a);
+  std::ostringstream ss;
+  writePolicy(p, ss, "m");
+  const std::string text = ss.str();
+  EXPECT_NE(text.find("<Policy version=\"0.1\" type=\"value\" model=\"m\""), std::string::npos);
+  EXPECT_NE(text.find("numVectors=\"2\""), std::string::npos);
+  Policy q = parsePolicy(text, "p.policy");
+  ASSERT_EQ(q.size(), 2u);
+  EXPECT_EQ(q.numStates, 3);
+  EXPECT_EQ(q.vectors[0].values, p.vectors[0].values);
+  EXPECT_EQ(q.vectors[0].action, 2);
+  EXPECT_EQ(q.vectors[0].irChoices, (std::vector<int>{-1, 1}));
+  EXPECT_EQ(q.vectors[1].irChoices, (std::vector<int>{0, -1}));
+}
+
+TEST(PolicyIo, ReadsSarsopDenseAndSparseVectors) {
+  const char* text = R"(<?xml version="1.0" encoding="ISO-8859-1"?>
+<!-- written by pomdpsol -->
+<Policy version="0.1" type="value" model="tiger.95.POMDP" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="policyx.xsd">
+<AlphaVector vectorLength="2" numObsValue="1" numVectors="2">
+<Vector action="0" obsValue="0">-81.5975 3.01448 </Vector>
+<SparseVector action="1" obsValue="0"><Entry>1 7.5</Entry></SparseVector>
+</AlphaVector> </Policy>
+)";
+  Policy p = parsePolicy(text, "t.policy");
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_DOUBLE_EQ(p.vectors[0].values[1], 3.01448);
+  EXPECT_DOUBLE_EQ(p.vectors[1].values[0], 0.0);
+  EXPECT_DOUBLE_EQ(p.vectors[1].values[1], 7.5);
+  Vector b(2);
+  b << 0, 1;
+  EXPECT_EQ(p.best(b), 1u);
+  EXPECT_DOUBLE_EQ(p.value(b), 7.5);
+}
+
+TEST(PolicyIo, ErrorsNameLineAndColumn) {
+  const char* text = "<Policy version=\"0.1\">\n<AlphaVector vectorLength=\"2\" numVectors=\"1\">\n"
+                     "<Vector action=\"0\" obsValue=\"0\">1 x</Vector>\n</AlphaVector></Policy>\n";
+  try {
+    parsePolicy(text, "bad.policy");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("bad.policy:3:35: error: expected a number, found 'x'", 0), 0u) << e.what();
+  }
+  EXPECT_THROW(parsePolicy("<Policy><AlphaVector vectorLength=\"2\" numVectors=\"1\"><Vector action=\"0\">1</Vector>"
+                           "</AlphaVector></Policy>", "short"), InputError);
+  EXPECT_THROW(readPolicyFile("/nonexistent.policy"), InputError);
+}
