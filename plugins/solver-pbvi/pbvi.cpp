@@ -43,6 +43,8 @@ std::vector<ParamSpec> PbviSolver::parameters() const {
       ParamSpec::integer("backups", 10, 1.0, 1e6,
                          "backup sweeps over B between two expansions (fewer if a sweep changes no value by more than the precision)"),
       ParamSpec::integer("expansions", 0, 0.0, 1e6, "maximum number of expansions (0 = until max_beliefs)"),
+      ParamSpec::integer("policy_beliefs", 4, 0.0, 1e4,
+                         "greedy-policy trajectories per expansion whose beliefs join B (0 = the paper's expansion only)"),
       ParamSpec::choice("initial", "blind", {"blind", "min-reward"},
                         "initial value function: the blind-policy vectors, or one vector min R/(1-gamma)"),
   };
@@ -87,7 +89,12 @@ SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& in
   const int64_t backupsPerExpansion = p.getInt("backups");
   const int64_t maxExpansions = p.getInt("expansions");
 
-  std::vector<SparseBelief> B{SparseBelief(initialBelief)};
+  const SparseBelief b0(initialBelief);
+  pomdp::BeliefSet beliefSet;
+  beliefSet.insert(b0);
+  const std::vector<SparseBelief>& B = beliefSet.beliefs();
+  const int policyTrajectories = static_cast<int>(p.getInt("policy_beliefs"));
+  const int policyDepth = std::clamp(static_cast<int>(std::ceil(2.0 / (1.0 - ctx.discount()))), 10, 200);
   std::vector<AlphaVector> gamma;
   if (p.getString("initial") == "blind")
     gamma = pomdp::blindPolicyVectors(ctx);
@@ -219,11 +226,19 @@ SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& in
     for (size_t i = 0; i < m && B.size() < maxBeliefs; ++i) {
       if (distance[i] <= kSameBelief) continue;
       // not a copy of a belief added earlier in this expansion
-      bool fresh = true;
-      for (size_t j = m; j < B.size() && fresh; ++j) fresh = pomdp::l1Distance(candidate[i], B[j]) > kSameBelief;
-      if (!fresh) continue;
-      B.push_back(std::move(candidate[i]));
-      ++added;
+      if (beliefSet.insert(candidate[i])) ++added;
+    }
+    // beliefs the greedy policy meets, so that execution agrees with the bound
+    // there; at most as many as the expansion proper added (at least one)
+    if (policyTrajectories > 0) {
+      Rng policyRng = seeder.stream("pbvi.policy", static_cast<uint64_t>(expansions));
+      const size_t quota = std::max<size_t>(added, 1);
+      size_t fromPolicy = 0;
+      for (const auto& b : pomdp::greedyTrajectoryBeliefs(ctx, gm, gamma, b0, policyTrajectories, policyDepth, policyRng)) {
+        if (B.size() >= maxBeliefs || fromPolicy >= quota) break;
+        if (beliefSet.insert(b)) ++fromPolicy;
+      }
+      added += fromPolicy;
     }
     ++expansions;
     // one sample per action can miss every new belief; give up only after

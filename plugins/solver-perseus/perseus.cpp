@@ -45,6 +45,8 @@ std::vector<ParamSpec> PerseusSolver::parameters() const {
                         "initial value function: one vector min R/(1-gamma) (the paper) or the blind-policy vectors"),
       ParamSpec::integer("batch", 1, 1.0, 4096.0,
                          "beliefs backed up together per step of a stage (1 = the paper; more backs up in parallel)"),
+      ParamSpec::integer("policy_beliefs", 4, 0.0, 1e4,
+                         "greedy-policy trajectories per stage whose beliefs join B (0 = the paper's fixed B; B grows to at most twice its size)"),
       ParamSpec::real("stage_precision", 0.0, 0.0, 1e6,
                       "stop when a stage improves no belief by more than this (0 = use the termination's precision)"),
   };
@@ -84,9 +86,14 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
       p.getReal("stage_precision") > 0 ? p.getReal("stage_precision") : termination.precision;
 
   Rng exploreRng = seeder.stream("perseus.beliefs");
-  const std::vector<SparseBelief> B =
-      pomdp::exploreBeliefs(ctx, b0, count, depth, exploreRng, [&] { return watch.interrupted(); });
-  const size_t n = B.size();
+  pomdp::BeliefSet beliefSet;
+  for (const auto& b : pomdp::exploreBeliefs(ctx, b0, count, depth, exploreRng, [&] { return watch.interrupted(); }))
+    beliefSet.insert(b);
+  const std::vector<SparseBelief>& B = beliefSet.beliefs();
+  size_t n = B.size();
+  const int policyTrajectories = static_cast<int>(p.getInt("policy_beliefs"));
+  const int policyDepth = std::clamp(static_cast<int>(std::ceil(2.0 / (1.0 - ctx.discount()))), 10, 200);
+  const size_t maxBeliefs = 2 * std::max(count, n);
 
   std::vector<AlphaVector> V;
   if (p.getString("initial") == "blind")
@@ -194,6 +201,23 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
     Vm = std::move(newVm);
     values.swap(nextValues);
     report(stage);
+    // beliefs the greedy policy meets join B, so that execution agrees with the bound there
+    if (policyTrajectories > 0 && n < maxBeliefs) {
+      Rng policyRng = seeder.stream("perseus.policy", static_cast<uint64_t>(stage));
+      const size_t before = n;
+      for (const auto& b : pomdp::greedyTrajectoryBeliefs(ctx, Vm, V, b0, policyTrajectories, policyDepth, policyRng)) {
+        if (B.size() >= maxBeliefs) break;
+        beliefSet.insert(b);
+      }
+      n = B.size();
+      if (n > before) {
+        const std::vector<SparseBelief> added(B.begin() + static_cast<std::ptrdiff_t>(before), B.end());
+        const std::vector<double> addedValues = pomdp::valuesAt(Vm, added);
+        values.insert(values.end(), addedValues.begin(), addedValues.end());
+        newValue.resize(n);
+        continue;  // not converged while B grows
+      }
+    }
     if (improvement >= stagePrecision) continue;
     // A stage that improves little may only mean its random backups missed
     // the beliefs where value has yet to propagate (a stage can end after one

@@ -75,7 +75,7 @@ TEST_P(SolverPlugin, FactoredIrMatchesFlattenedJointModel) {
   auto solver = loadSolverPlugin(GetParam());
   // belief sets big enough to converge on this 6-state room, small enough to be quick
   if (GetParam() == "pbvi")
-    configure(*solver, {{"max_beliefs", int64_t{300}}});
+    configure(*solver, {{"max_beliefs", int64_t{500}}});
   else
     configure(*solver, {{"beliefs", int64_t{300}}});
   const pomdp::Model factored = roomModel(2, 1);

@@ -106,6 +106,38 @@ std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const Spa
   return beliefs;
 }
 
+bool BeliefSet::insert(const SparseBelief& b) {
+  const uint64_t h = hashBelief(b);
+  auto range = index_.equal_range(h);
+  for (auto it = range.first; it != range.second; ++it)
+    if (l1Distance(beliefs_[it->second], b) < 1e-9) return false;
+  index_.emplace(h, beliefs_.size());
+  beliefs_.push_back(b);
+  return true;
+}
+
+std::vector<SparseBelief> greedyTrajectoryBeliefs(const BackupContext& context, const AlphaMatrix& gamma,
+                                                  const std::vector<AlphaVector>& vectors, const SparseBelief& b0,
+                                                  int trajectories, int depth, Rng& rng) {
+  std::vector<SparseBelief> visited;
+  if (gamma.empty() || b0.size() == 0) return visited;
+  SparseBelief b, next;
+  for (int run = 0; run < trajectories; ++run) {
+    b = b0;
+    int state = sampleState(b0, rng);
+    for (int t = 0; t < depth; ++t) {
+      const int a = vectors[gamma.argmax(b)].action;
+      const int nextState = sampleNextState(context, state, a, rng);
+      const int o = sampleObservation(context, nextState, a, rng);
+      if (updateBelief(context, b, a, o, next) <= 0) break;
+      visited.push_back(next);
+      std::swap(b, next);
+      state = nextState;
+    }
+  }
+  return visited;
+}
+
 std::optional<SolveStatus> TerminationWatch::reason(int64_t iterations) const {
   if (termination_.cancel && termination_.cancel->load()) return SolveStatus::Cancelled;
   if (clock_.seconds() >= termination_.timeLimitSeconds) return SolveStatus::TimeLimit;

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <unordered_map>
 #include <vector>
 
 #include "semap/core/seeder.hpp"
@@ -195,6 +196,31 @@ void removeDuplicateVectors(std::vector<AlphaVector>& gamma);
 /// distinct beliefs, or when `stop` returns true (checked every 64 steps).
 std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const SparseBelief& b0, size_t count,
                                          int depth, Rng& rng, const std::function<bool()>& stop = {});
+
+/// A set of distinct beliefs: insertions equal (after rounding to 1e-10) to
+/// a member are refused. Keeps insertion order.
+class BeliefSet {
+ public:
+  /// Adds b unless it is already there; true when added.
+  bool insert(const SparseBelief& b);
+  /// The members, in insertion order.
+  const std::vector<SparseBelief>& beliefs() const { return beliefs_; }
+  /// Number of members.
+  size_t size() const { return beliefs_.size(); }
+
+ private:
+  std::vector<SparseBelief> beliefs_;
+  std::unordered_multimap<uint64_t, size_t> index_;
+};
+
+/// The beliefs visited by `trajectories` runs of the greedy policy of
+/// `vectors` (packed in `gamma`) from b0, each of at most `depth` steps with
+/// states, observations sampled from the model (reaching beliefs the policy
+/// actually meets, so that backing them up keeps execution consistent with
+/// the bound). In visiting order, b0 excluded; may repeat beliefs.
+std::vector<SparseBelief> greedyTrajectoryBeliefs(const BackupContext& context, const AlphaMatrix& gamma,
+                                                  const std::vector<AlphaVector>& vectors, const SparseBelief& b0,
+                                                  int trajectories, int depth, Rng& rng);
 
 /// Watches a pomdp::Termination: time, iterations and the cancel flag.
 class TerminationWatch {
