@@ -1,0 +1,275 @@
+#include "sarsop_engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "semap/core/error.hpp"
+#include "semap/core/parallel.hpp"
+
+namespace semap::sarsop {
+
+namespace {
+// Work (roughly, multiply-adds) below which a parallel loop costs more than it saves.
+constexpr size_t kParallelWork = 20000;
+}  // namespace
+
+SarsopEngine::SarsopEngine(const pomdp::Model& model, SarsopOptions options)
+    : model_(model), options_(options), context_(model), lower_(model.numStates()), tree_(model.numActions()) {}
+
+bool SarsopEngine::useParallel(size_t work) const {
+  return options_.parallel && !parallel::serial() && work >= kParallelWork;
+}
+
+double SarsopEngine::refreshLower(int node) {
+  BeliefNode& n = tree_.node(node);
+  const double before = n.lower.value;
+  const double v = lower_.evaluate(n.belief, n.lower);
+  if (v != before) bins_.update(n, v);
+  return v;
+}
+
+double SarsopEngine::refreshUpper(int node) {
+  BeliefNode& n = tree_.node(node);
+  return upper_.evaluate(n.belief, n.upper);
+}
+
+double SarsopEngine::upperAt(const SparseBelief& b) const {
+  UpperCache cache;
+  return upper_.evaluate(b, cache);
+}
+
+double SarsopEngine::lowerAt(const SparseBelief& b) const {
+  LowerCache cache;
+  return lower_.evaluate(b, cache);
+}
+
+void SarsopEngine::initialiseNode(int node) {
+  BeliefNode& n = tree_.node(node);
+  lower_.evaluate(n.belief, n.lower);
+  upper_.evaluate(n.belief, n.upper);
+  if (context_.hasInformationRewards()) n.irValue = pomdp::bestInformationChoices(context_, n.belief, n.irChoices);
+}
+
+void SarsopEngine::initialise(const pomdp::Vector& initialBelief, double timeLimit) {
+  const int S = model_.numStates();
+  if (initialBelief.size() != S) {
+    std::ostringstream msg;
+    msg << "sarsop: the initial belief has " << initialBelief.size() << " entries but the model '" << model_.name
+        << "' has " << S << " states";
+    throw ModelError(msg.str());
+  }
+  const double total = initialBelief.sum();
+  if (!(initialBelief.minCoeff() >= 0) || !(std::abs(total - 1.0) <= 1e-4)) {
+    std::ostringstream msg;
+    msg << "sarsop: the initial belief of '" << model_.name << "' is not a distribution (sum " << total << ")";
+    throw ModelError(msg.str());
+  }
+
+  // lower bound: the blind policies, one vector per action
+  for (const auto& alpha : pomdp::blindPolicyVectors(context_, 1e-9)) lower_.add(alpha.values, alpha.action, alpha.irChoices, -1);
+  sizeAtLastPrune_ = lower_.size();
+
+  // upper bound: corner values from the fast informed bound
+  const Eigen::MatrixXd Q = fastInformedBound(context_, options_.fibTolerance,
+                                              options_.fibTimeFraction * timeLimit, &stats_.fib);
+  upper_ = UpperBound(Q.rowwise().maxCoeff());
+
+  valueMax_ = upper_.corners().maxCoeff();
+  valueMin_ = std::numeric_limits<double>::infinity();
+  for (uint32_t j = 0; j < lower_.size(); ++j)
+    for (int s = 0; s < S; ++s) valueMin_ = std::min(valueMin_, lower_.at(s, j));
+  bins_.configure(options_.sdsBins, valueMin_, valueMax_, std::log(std::max(2, S)));
+  if (options_.maxDepth > 0) {
+    maxDepth_ = options_.maxDepth;
+  } else {
+    // beyond this depth no gap can matter at the root any more
+    const double span = std::max(1e-12, valueMax_ - valueMin_);
+    const double g = context_.discount();
+    maxDepth_ = g > 0 ? static_cast<int>(std::ceil(std::log(1e-9 / span) / std::log(g))) : 1;
+    maxDepth_ = std::max(1, std::min(maxDepth_, 2000));
+  }
+
+  SparseBelief b0(initialBelief / total);
+  bool created = false;
+  root_ = tree_.findOrAdd(std::move(b0), created);
+  initialiseNode(root_);
+  bins_.insert(tree_.node(root_), tree_.node(root_).upper.value, tree_.node(root_).lower.value);
+  expand(root_);
+  backup(root_);
+}
+
+void SarsopEngine::expand(int node) {
+  const size_t support = tree_.node(node).belief.size();
+  const std::vector<int> created =
+      tree_.expand(node, context_, useParallel(support * static_cast<size_t>(tree_.numActions()) * 8));
+  auto init = [&](size_t k) { initialiseNode(created[k]); };
+  size_t work = 0;
+  for (int c : created) work += tree_.node(c).belief.size();
+  work *= std::max<size_t>(1, lower_.size());
+  if (useParallel(work))
+    parallel::forEach(0, created.size(), init);
+  else
+    for (size_t k = 0; k < created.size(); ++k) init(k);
+  for (int c : created) {
+    BeliefNode& n = tree_.node(c);
+    bins_.insert(n, n.upper.value, n.lower.value);
+  }
+  updateBranches(node);
+}
+
+void SarsopEngine::updateBranches(int node) {
+  const double g = context_.discount();
+  const double ir = tree_.node(node).irValue;
+  for (int a = 0; a < tree_.numActions(); ++a) {
+    ActionBranch& br = tree_.branch(node, a);
+    if (br.pruned) continue;
+    double lo = 0, up = 0;
+    for (const ObservationEdge* e = tree_.edgesBegin(br); e != tree_.edgesEnd(br); ++e) {
+      lo += e->probability * refreshLower(e->child);
+      up += e->probability * refreshUpper(e->child);
+    }
+    br.qLower = br.reward + ir + g * lo;
+    br.qUpper = br.reward + ir + g * up;
+  }
+}
+
+void SarsopEngine::backup(int node) {
+  ++stats_.backups;
+  updateBranches(node);
+  const int A = tree_.numActions();
+  int bestLower = -1;
+  double qLowerMax = -std::numeric_limits<double>::infinity(), qUpperMax = -std::numeric_limits<double>::infinity();
+  for (int a = 0; a < A; ++a) {
+    const ActionBranch& br = tree_.branch(node, a);
+    if (br.qLower > qLowerMax) {
+      qLowerMax = br.qLower;
+      bestLower = a;
+    }
+    if (!br.pruned) qUpperMax = std::max(qUpperMax, br.qUpper);
+  }
+  // sub-optimal action branches: their upper bound is below another's lower bound
+  for (int a = 0; a < A; ++a) {
+    ActionBranch& br = tree_.branch(node, a);
+    if (!br.pruned && br.qUpper < qLowerMax - 1e-12 * std::max(1.0, std::abs(qLowerMax))) {
+      br.pruned = true;
+      ++stats_.prunedBranches;
+    }
+  }
+
+  const double currentLower = refreshLower(node);
+  if (qLowerMax > currentLower + 1e-12 * std::max(1.0, std::abs(currentLower))) {
+    // alpha = R(.,a) + IR(b) + g T_a y, y(s') = sum_o O(o|s',a) alpha_{o}(s'),
+    // alpha_o the vector best at b_ao (or at b where o cannot happen)
+    const ActionBranch& br = tree_.branch(node, bestLower);
+    const BeliefNode& n = tree_.node(node);
+    const int O = model_.numObservations();
+    thread_local std::vector<uint32_t> successorVector;
+    successorVector.assign(static_cast<size_t>(O), n.lower.best);
+    for (const ObservationEdge* e = tree_.edgesBegin(br); e != tree_.edgesEnd(br); ++e)
+      successorVector[static_cast<size_t>(e->observation)] = tree_.node(e->child).lower.best;
+    const int S = model_.numStates();
+    const pomdp::SparseMatrix& Ob = context_.observation(bestLower);
+    Vector y(S);
+    for (int s = 0; s < S; ++s) {
+      const double* row = lower_.row(s);
+      double v = 0;
+      for (pomdp::SparseMatrix::InnerIterator it(Ob, s); it; ++it)
+        v += it.value() * row[successorVector[static_cast<size_t>(it.col())]];
+      y[s] = v;
+    }
+    Vector alpha = context_.reward(bestLower);
+    alpha.noalias() += context_.discount() * (context_.transition(bestLower) * y);
+    std::vector<int> choices = n.irChoices;
+    if (context_.hasInformationRewards()) {
+      for (size_t i = 0; i < choices.size(); ++i)
+        if (choices[i] >= 0) alpha += model_.informationRewards[i].rewards[static_cast<size_t>(choices[i])];
+    } else {
+      choices.clear();
+    }
+    const uint32_t j = lower_.add(alpha, bestLower, choices, node);
+    BeliefNode& m = tree_.node(node);
+    // the new vector's value at b is qLowerMax up to rounding; read it exactly
+    const double value = lower_.dot(j, m.belief);
+    if (value > m.lower.value) {
+      m.lower.value = value;
+      m.lower.best = j;
+    }
+    m.lower.checked = static_cast<uint32_t>(lower_.size());
+    bins_.update(m, m.lower.value);
+  }
+
+  const double currentUpper = refreshUpper(node);
+  if (qUpperMax < currentUpper - 1e-12 * std::max(1.0, std::abs(currentUpper))) {
+    BeliefNode& m = tree_.node(node);
+    upper_.kill(m.upperPoint);
+    m.upperPoint = upper_.add(m.belief, qUpperMax);
+    m.upper.value = qUpperMax;
+  }
+}
+
+SolveResult SarsopEngine::solve(const pomdp::Vector& initialBelief, const pomdp::Termination& termination,
+                                const Solver::ProgressCallback& progress) {
+  const pomdp::Stopwatch clock;
+  const double timeLimit = termination.timeLimitSeconds;
+  SolveResult result;
+  initialise(initialBelief, timeLimit);
+
+  double lastReport = -1e300;
+  auto report = [&](bool force) {
+    if (!progress) return;
+    const double now = clock.seconds();
+    if (!force && now - lastReport < options_.progressInterval) return;
+    lastReport = now;
+    SolveProgress p;
+    p.seconds = now;
+    p.iteration = stats_.trials;
+    p.lowerBound = refreshLower(root_);
+    p.upperBound = refreshUpper(root_);
+    p.alphaVectors = lower_.size();
+    p.beliefs = tree_.size();
+    progress(p);
+  };
+  report(true);
+
+  for (;;) {
+    const double gap = refreshUpper(root_) - refreshLower(root_);
+    if (gap <= termination.precision) {
+      result.status = pomdp::SolveStatus::Converged;
+      break;
+    }
+    if (termination.cancel && termination.cancel->load()) {
+      result.status = pomdp::SolveStatus::Cancelled;
+      break;
+    }
+    if (clock.seconds() >= timeLimit) {
+      result.status = pomdp::SolveStatus::TimeLimit;
+      break;
+    }
+    if (stats_.trials >= termination.maxIterations) {
+      result.status = pomdp::SolveStatus::IterationLimit;
+      break;
+    }
+    trial(clock, timeLimit);
+    if (static_cast<double>(lower_.size()) > (1.0 + options_.pruneGrowth) * static_cast<double>(sizeAtLastPrune_))
+      prune();
+    if (upper_.wantsCompaction()) compactUpperBound();
+    report(false);
+  }
+  prune();
+  report(true);
+
+  result.lowerBound = refreshLower(root_);
+  result.upperBound = refreshUpper(root_);
+  result.policy = lower_.toPolicy();
+  result.seconds = clock.seconds();
+  result.iterations = stats_.trials;
+  std::ostringstream note;
+  note << "trials " << stats_.trials << ", backups " << stats_.backups << ", beliefs " << tree_.size()
+       << ", upper-bound points " << upper_.liveSize() << ", FIB iterations " << stats_.fib.fibIterations
+       << (stats_.fib.complete ? "" : " (stopped on time)");
+  result.message = note.str();
+  return result;
+}
+
+}  // namespace semap::sarsop

@@ -1,0 +1,156 @@
+#include "upper_bound.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace semap::sarsop {
+
+namespace {
+
+// Dense copy of a sparse belief for the ratio lookups of the sawtooth; the
+// buffer is all zeros between uses.
+std::vector<double>& denseScratch(int numStates) {
+  thread_local std::vector<double> buffer;
+  if (buffer.size() < static_cast<size_t>(numStates)) buffer.assign(static_cast<size_t>(numStates), 0.0);
+  return buffer;
+}
+
+// Per state, the reward the IR factors can add at most: each factor's best
+// commit reward there, or 0 (null).
+Vector informationRewardBound(const pomdp::Model& model) {
+  Vector bonus = Vector::Zero(model.numStates());
+  for (const auto& factor : model.informationRewards) {
+    Vector best = Vector::Zero(model.numStates());
+    for (const auto& r : factor.rewards) best = best.cwiseMax(r);
+    bonus += best;
+  }
+  return bonus;
+}
+
+}  // namespace
+
+Eigen::MatrixXd fastInformedBound(const pomdp::BackupContext& context, double tolerance, double timeLimitSeconds,
+                                  FibReport* report) {
+  const pomdp::Stopwatch clock;
+  const int S = context.numStates(), A = context.numActions();
+  const double g = context.discount();
+  Eigen::MatrixXd R(S, A);
+  const Vector bonus = informationRewardBound(context.model());
+  for (int a = 0; a < A; ++a) R.col(a) = context.reward(a) + bonus;
+  FibReport local;
+
+  // MDP value iteration from the constant upper bound max R / (1 - g): each
+  // iterate stays above V_MDP >= V_FIB, and decreases.
+  Vector V = Vector::Constant(S, R.maxCoeff() / (1.0 - g));
+  Vector next(S);
+  Eigen::MatrixXd Q(S, A);
+  const int maxIterations = 100000;
+  for (int it = 0; it < maxIterations; ++it) {
+    for (int a = 0; a < A; ++a) {
+      Q.col(a) = R.col(a);
+      Q.col(a).noalias() += g * (context.transition(a) * V);
+    }
+    next = Q.rowwise().maxCoeff();
+    const double change = (next - V).cwiseAbs().maxCoeff();
+    V.swap(next);
+    ++local.mdpIterations;
+    if (change < tolerance || clock.seconds() > 0.3 * timeLimitSeconds) break;
+  }
+  // Q_MDP = R + g T V >= Q_FIB: the start of the FIB iteration.
+  for (int a = 0; a < A; ++a) {
+    Q.col(a) = R.col(a);
+    Q.col(a).noalias() += g * (context.transition(a) * V);
+  }
+
+  Eigen::MatrixXd Qnext(S, A), projected(S, A);
+  for (int it = 0; it < maxIterations; ++it) {
+    for (int a = 0; a < A; ++a) {
+      Vector col = R.col(a);
+      for (int o : context.possibleObservations(a)) {
+        projected.noalias() = context.projection(a, o) * Q;
+        col.noalias() += g * projected.rowwise().maxCoeff();
+      }
+      Qnext.col(a) = col;
+    }
+    local.residual = (Qnext - Q).cwiseAbs().maxCoeff();
+    Q.swap(Qnext);
+    ++local.fibIterations;
+    if (local.residual < tolerance) break;
+    if (clock.seconds() > timeLimitSeconds) {
+      local.complete = false;
+      break;
+    }
+  }
+  if (report) *report = local;
+  return Q;
+}
+
+int64_t UpperBound::add(const SparseBelief& b, double value) {
+  const double excess = value - b.dot(corners_);
+  if (!(excess < -1e-12)) return -1;
+  points_.push_back(Point{b, excess, true});
+  return static_cast<int64_t>(points_.size() - 1);
+}
+
+void UpperBound::kill(int64_t i) {
+  if (i < 0 || static_cast<size_t>(i) >= points_.size() || !points_[i].alive) return;
+  points_[i].alive = false;
+  points_[i].belief = SparseBelief{};
+  ++dead_;
+}
+
+double UpperBound::evaluate(const SparseBelief& b, UpperCache& cache) const {
+  if (!cache.cornerDone) {
+    cache.value = std::min(cache.value, b.dot(corners_));
+    cache.cornerDone = true;
+  }
+  const size_t n = points_.size();
+  if (cache.checked >= n) return cache.value;
+  const double cornerValue = b.dot(corners_);
+  std::vector<double>& dense = denseScratch(static_cast<int>(corners_.size()));
+  for (size_t k = 0; k < b.index.size(); ++k) dense[b.index[k]] = b.mass[k];
+  double best = cache.value;
+  for (size_t i = cache.checked; i < n; ++i) {
+    const Point& p = points_[i];
+    if (!p.alive) continue;
+    // the point lowers the bound only if phi > (best - cornerValue) / excess;
+    // phi only falls as states are read, so stop as soon as it cannot
+    const double need = (best - cornerValue) / p.excess;
+    if (need >= 1.0) continue;
+    double phi = 1.0;
+    const size_t m = p.belief.index.size();
+    for (size_t k = 0; k < m && phi > need; ++k) {
+      const double r = dense[p.belief.index[k]] / p.belief.mass[k];
+      if (r < phi) phi = r;
+    }
+    if (phi > need) best = cornerValue + phi * p.excess;
+  }
+  for (size_t k = 0; k < b.index.size(); ++k) dense[b.index[k]] = 0.0;
+  cache.value = best;
+  cache.checked = static_cast<uint32_t>(n);
+  return best;
+}
+
+std::vector<int64_t> UpperBound::compact(std::vector<uint32_t>& keptBefore) {
+  const size_t n = points_.size();
+  std::vector<int64_t> map(n, -1);
+  keptBefore.assign(n + 1, 0);
+  size_t next = 0;
+  for (size_t i = 0; i < n; ++i) {
+    keptBefore[i] = static_cast<uint32_t>(next);
+    if (!points_[i].alive) continue;
+    map[i] = static_cast<int64_t>(next);
+    if (next != i) points_[next] = std::move(points_[i]);
+    ++next;
+  }
+  keptBefore[n] = static_cast<uint32_t>(next);
+  points_.resize(next);
+  dead_ = 0;
+  return map;
+}
+
+void remapUpperCache(UpperCache& cache, const std::vector<uint32_t>& keptBefore) {
+  cache.checked = keptBefore[std::min<size_t>(cache.checked, keptBefore.size() - 1)];
+}
+
+}  // namespace semap::sarsop

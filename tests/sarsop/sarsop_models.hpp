@@ -1,0 +1,22 @@
+#pragma once
+// Models the SARSOP tests and the bench driver build in code.
+
+#include <cstdint>
+#include <string>
+
+#include "semap/pomdp/model.hpp"
+
+namespace semap::sarsop::testmodels {
+
+/// Kaelbling's tiger (tiger.95): listen -1 (0.85 accurate), open +10 / -100, gamma 0.95.
+pomdp::Model tiger();
+/// A random sparse POMDP (each row of T and O has at most `fanout` successors), seeded.
+pomdp::Model randomModel(uint64_t seed, int states, int actions, int observations, int fanout);
+/// A room with two objects, each at one of `places` places, found by looking
+/// at one place at a time (a noisy yes/no per object, right with `accuracy`);
+/// one information-reward factor per object (R_c = 1, R_i = 9, so beta = 0.9).
+pomdp::Model irRoom(int places = 3, double accuracy = 0.9);
+/// Path of a problem in the shared benchmark folder.
+std::string sharedProblem(const std::string& file);
+
+}  // namespace semap::sarsop::testmodels
