@@ -1,0 +1,59 @@
+#pragma once
+/// @file Estimating a policy's value by simulation: N seeded runs from the
+/// initial belief, parallel over runs, mean with a 95% confidence interval.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "semap/pomdp/model.hpp"
+#include "semap/pomdp/policy.hpp"
+
+namespace semap::pomdp {
+
+/// How a run is scored.
+enum class Scoring {
+  /// sum_t gamma^t r_t over the whole horizon (what the solvers' bounds estimate).
+  Discounted,
+  /// The same sum, but a run ends at its first goal event: a step whose domain
+  /// reward R(s,a) is > 0. For problems like hallway/hallway2 where reaching
+  /// the goal resets the agent, this is the protocol of the Perseus/PBVI papers.
+  Episodic
+};
+/// "discounted" or "episodic".
+std::string toString(Scoring scoring);
+/// Parses the above; throws InputError otherwise.
+Scoring parseScoring(const std::string& text);
+
+/// Options of evaluatePolicy.
+struct EvaluateOptions {
+  int runs = 1000;        ///< number of simulated runs
+  int horizon = 0;        ///< steps per run; 0 = enough that the discounted tail is below 0.01
+  Scoring scoring = Scoring::Discounted;
+  uint64_t seed = 0;      ///< root seed; run i uses Seeder(seed).stream("evaluate", i)
+};
+
+/// What evaluatePolicy measured.
+struct EvaluateResult {
+  double mean = 0;          ///< mean (discounted) return over the runs
+  double ci95 = 0;          ///< 1.96 * sd / sqrt(runs)
+  double stddev = 0;        ///< sample standard deviation of the returns
+  int runs = 0;
+  int horizon = 0;          ///< the horizon used
+  Scoring scoring = Scoring::Discounted;
+  double meanSteps = 0;     ///< mean number of steps a run took (episodic runs may stop early)
+  std::vector<double> returns;  ///< per run, in run order
+};
+
+/// The horizon at which the discounted tail max|R| gamma^H / (1 - gamma) drops below `epsilon`.
+int defaultHorizon(const Model& model, double epsilon = 0.01);
+
+/// Simulates the policy: the true state starts from a draw of the initial
+/// belief; each step takes the action of the best alpha vector at the belief,
+/// adds R(s,a) plus, per IR factor, the reward of the choice that is best at
+/// the current belief (bestInformationReward) in the true state, samples s'
+/// and o, and updates the belief. Runs are parallel (parallel::forEach) and
+/// each has its own seed, so the result does not depend on --threads.
+EvaluateResult evaluatePolicy(const Model& model, const Policy& policy, const EvaluateOptions& options = {});
+
+}  // namespace semap::pomdp
