@@ -52,7 +52,7 @@ endif()
 
 add_library(semap_kernel SHARED ${SEMAP_KERNEL_OBJECTS})
 add_library(semap::kernel ALIAS semap_kernel)
-set_target_properties(semap_kernel PROPERTIES OUTPUT_NAME semap
+set_target_properties(semap_kernel PROPERTIES OUTPUT_NAME semap EXPORT_NAME kernel
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 target_link_libraries(semap_kernel PUBLIC semap_kernel_deps PRIVATE Boost::filesystem PkgConfig::TOMLPP)
 # A symbol declared in a header but defined nowhere is a link error of
@@ -64,6 +64,7 @@ if(TARGET antlr4_shared_runtime)
   target_link_libraries(semap_kernel PRIVATE antlr4_shared_runtime)
 endif()
 
+set_target_properties(semap_kernel_deps PROPERTIES EXPORT_NAME kernel_deps)
 install(TARGETS semap_kernel semap_kernel_deps EXPORT semapTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

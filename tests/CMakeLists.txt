@@ -29,7 +29,9 @@ function(semap_add_test_area area)
   if(TARGET semap_all_plugins)
     add_dependencies(semap_test_${area} semap_all_plugins)
   endif()
-  gtest_discover_tests(semap_test_${area} DISCOVERY_TIMEOUT 60
+  # PRE_TEST: the list is taken when ctest runs, so the conformance suites see
+  # every plugin built by then, even one built after this test program.
+  gtest_discover_tests(semap_test_${area} DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST
     PROPERTIES ENVIRONMENT "SEMAP_PLUGIN_PATH=${SEMAP_PLUGIN_BUILD_DIR}" TIMEOUT 600)
 endfunction()
 

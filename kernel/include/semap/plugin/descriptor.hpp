@@ -3,6 +3,7 @@
 /// writes it. See docs/abi-policy.md for what may change under which ABI number.
 
 #include <cstdint>
+#include <type_traits>
 
 #include <boost/config.hpp>
 
@@ -65,6 +66,8 @@ struct semap_plugin_descriptor {
 /// namespace scope:
 ///   SEMAP_EXPORT_PLUGIN(MySolver, "mysolver", "solver", "1.0", "What it does")
 #define SEMAP_EXPORT_PLUGIN(Class, NAME, CATEGORY, VERSION, SUMMARY)                          \
+  static_assert(std::is_base_of<semap::Plugin, Class>::value,                                \
+                "SEMAP_EXPORT_PLUGIN: " #Class " must derive from a semap plugin interface");  \
   namespace {                                                                                \
   semap::Plugin* semap_plugin_create_() { return new Class(); }                              \
   void semap_plugin_destroy_(semap::Plugin* p) { delete p; }                                 \

@@ -1,0 +1,15 @@
+# An out-of-tree semap plugin: builds against an installed semap SDK.
+#   cmake -S . -B build -DCMAKE_PREFIX_PATH=/where/semap/is/installed
+#   cmake --build build
+#   SEMAP_PLUGIN_PATH=$PWD/build/plugins semap plugins --check
+cmake_minimum_required(VERSION 3.18)
+project(semap_blind_solver VERSION 1.0 LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(semap 0.1 REQUIRED)
+
+# semap_add_plugin comes with the package: a MODULE library with hidden
+# visibility linking semap::kernel, named libsemap-blind.so, with its JSON
+# manifest written beside it after the build.
+semap_add_plugin(blind_solver CATEGORY solver NAME blind SOURCES blind_solver.cpp)
