@@ -1,0 +1,154 @@
+// Checkpoint and resume of a coordinated run: the global belief, the clock,
+// the simulator (its random stream included), the trace so far and the
+// identities of the policies, as JSON written atomically.
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "semap/coordinate/coordinator.hpp"
+#include "semap/core/error.hpp"
+
+namespace semap::coordinate {
+
+namespace {
+
+constexpr int kCheckpointVersion = 1;
+
+nlohmann::json toJson(const StepRecord& r) {
+  return {{"step", r.step},           {"partition", r.partition},   {"action", r.action},
+          {"observation", r.observation}, {"true", r.truePlacement}, {"belief_true", r.beliefTrue},
+          {"hellinger", r.hellinger}, {"commit", r.commit},          {"holding", r.holding}};
+}
+
+StepRecord stepFromJson(const nlohmann::json& j) {
+  StepRecord r;
+  r.step = j.at("step").get<int>();
+  r.partition = j.at("partition").get<int>();
+  r.action = j.at("action").get<std::string>();
+  r.observation = j.at("observation").get<std::string>();
+  r.truePlacement = j.at("true").get<std::vector<int>>();
+  r.beliefTrue = j.at("belief_true").get<std::vector<double>>();
+  r.hellinger = j.at("hellinger").get<std::vector<double>>();
+  r.commit = j.at("commit").get<std::vector<std::string>>();
+  r.holding = j.at("holding").get<bool>();
+  return r;
+}
+
+}  // namespace
+
+void Coordinator::saveCheckpoint(const std::string& path) const {
+  nlohmann::json j;
+  j["format"] = "semap-checkpoint";
+  j["version"] = kCheckpointVersion;
+  j["world"] = world_.name;
+  nlohmann::json ids = nlohmann::json::array();
+  for (const auto& p : partitions_) ids.push_back({{"partition", p.compiled.partition.name}, {"identity", p.identity}});
+  j["policies"] = ids;
+  j["settings"] = {{"task", settings_.task},
+                   {"episode_budget", settings_.episodeBudget},
+                   {"steps", settings_.steps},
+                   {"decay_rate", settings_.decayRate},
+                   {"update", toString(settings_.update)}};
+  const sim::SimulatorState s = simulator_.state();
+  j["simulator"] = {{"step", s.step},           {"robot", s.robotPlacement}, {"held", s.held},
+                    {"overrides", s.overrides}, {"override_step", s.overrideStep}, {"rng", s.rngState}};
+  j["belief"] = belief_.perObject;
+  j["last_decay_step"] = lastDecayStep_;
+  nlohmann::json steps = nlohmann::json::array();
+  for (const auto& r : trace_.steps) steps.push_back(toJson(r));
+  nlohmann::json decisions = nlohmann::json::array();
+  for (const auto& d : trace_.decisions)
+    decisions.push_back({{"step", d.step}, {"values", d.values}, {"selected", d.selected}});
+  j["trace"] = {{"steps", steps},
+                {"decisions", decisions},
+                {"task_completed", trace_.taskCompleted},
+                {"task_completed_step", trace_.taskCompletedStep},
+                {"grasp_step", trace_.graspStep}};
+
+  // Atomic: a reader sees the old checkpoint or the new one, never half of one.
+  const std::filesystem::path target(path);
+  const std::filesystem::path temporary = target.string() + ".tmp";
+  {
+    std::ofstream out(temporary);
+    if (!out) throw Error("cannot write checkpoint '" + temporary.string() + "'");
+    out << j.dump() << "\n";
+    out.flush();
+    if (!out) throw Error("cannot write checkpoint '" + temporary.string() + "'");
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, target, ec);
+  if (ec) throw Error("cannot move checkpoint into place at '" + path + "': " + ec.message());
+}
+
+void Coordinator::loadCheckpoint(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the checkpoint");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not a checkpoint (" + std::string(e.what()) + ")");
+  }
+  try {
+    if (j.at("format").get<std::string>() != "semap-checkpoint" || j.at("version").get<int>() != kCheckpointVersion)
+      throw InputError(path + ": not a version " + std::to_string(kCheckpointVersion) + " semap checkpoint");
+    const auto& ids = j.at("policies");
+    if (ids.size() != partitions_.size())
+      throw InputError(path + ": the checkpoint has " + std::to_string(ids.size()) + " policies, this run " +
+                       std::to_string(partitions_.size()));
+    for (size_t n = 0; n < partitions_.size(); ++n) {
+      const std::string saved = ids[n].at("identity").get<std::string>();
+      if (saved != partitions_[n].identity)
+        throw InputError(path + ": the policy of partition '" + partitions_[n].compiled.partition.name +
+                         "' differs from the checkpoint's (identity " + partitions_[n].identity + " here, " + saved +
+                         " there): a different model, solver or parameters");
+    }
+    const auto& st = j.at("settings");
+    if (st.at("task").get<bool>() != settings_.task || st.at("episode_budget").get<int>() != settings_.episodeBudget ||
+        st.at("decay_rate").get<double>() != settings_.decayRate ||
+        st.at("update").get<std::string>() != toString(settings_.update))
+      throw InputError(path + ": the checkpoint was written with other coordinator settings");
+    sim::SimulatorState s;
+    const auto& js = j.at("simulator");
+    s.step = js.at("step").get<int>();
+    s.robotPlacement = js.at("robot").get<int>();
+    s.held = js.at("held").get<int>();
+    s.overrides = js.at("overrides").get<std::vector<int>>();
+    s.overrideStep = js.at("override_step").get<std::vector<int>>();
+    s.rngState = js.at("rng").get<std::string>();
+    compile::GlobalBelief belief;
+    belief.perObject = j.at("belief").get<std::vector<std::vector<double>>>();
+    if (belief.perObject.size() != world_.objects.size())
+      throw InputError(path + ": the checkpoint's belief is over " + std::to_string(belief.perObject.size()) +
+                       " objects, the world has " + std::to_string(world_.objects.size()));
+    for (size_t i = 0; i < belief.perObject.size(); ++i)
+      if (belief.perObject[i].size() != world_.objects[i].placements.size())
+        throw InputError(path + ": the checkpoint's belief of '" + world_.objects[i].name + "' has the wrong size");
+    Trace trace;
+    const auto& jt = j.at("trace");
+    for (const auto& r : jt.at("steps")) trace.steps.push_back(stepFromJson(r));
+    for (const auto& d : jt.at("decisions")) {
+      DecisionRecord rec;
+      rec.step = d.at("step").get<int>();
+      rec.values = d.at("values").get<std::vector<double>>();
+      rec.selected = d.at("selected").get<int>();
+      trace.decisions.push_back(rec);
+    }
+    trace.taskCompleted = jt.at("task_completed").get<bool>();
+    trace.taskCompletedStep = jt.at("task_completed_step").get<int>();
+    trace.graspStep = jt.at("grasp_step").get<int>();
+
+    simulator_.restore(s);
+    belief_ = belief;
+    shown_ = belief_;
+    lastDecayStep_ = j.at("last_decay_step").get<int>();
+    trace_ = std::move(trace);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": malformed checkpoint (" + std::string(e.what()) + ")");
+  }
+}
+
+}  // namespace semap::coordinate

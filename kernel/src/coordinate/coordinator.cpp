@@ -1,0 +1,333 @@
+// The knowledge-execution loop (see coordinator.hpp for the macro step).
+
+#include "semap/coordinate/coordinator.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "semap/coordinate/metrics.hpp"
+#include "semap/core/error.hpp"
+#include "semap/core/log.hpp"
+#include "semap/pomdp/belief.hpp"
+
+namespace semap::coordinate {
+
+std::string toString(GlobalUpdate update) { return update == GlobalUpdate::Program ? "program" : "lift"; }
+
+GlobalUpdate parseGlobalUpdate(const std::string& text) {
+  if (text == "program") return GlobalUpdate::Program;
+  if (text == "lift") return GlobalUpdate::Lift;
+  throw InputError("global update '" + text + "' is neither 'program' nor 'lift'");
+}
+
+namespace {
+
+/// The observation every state gives after `action` with probability 1, or -1.
+int constantObservation(const pomdp::Model& model, int action) {
+  const auto& O = model.observation[action];
+  int common = -1;
+  for (int s = 0; s < O.outerSize(); ++s) {
+    int only = -1;
+    for (pomdp::SparseMatrix::InnerIterator it(O, s); it; ++it) {
+      if (it.value() == 0) continue;
+      if (only >= 0 || std::abs(it.value() - 1.0) > 1e-12) return -1;
+      only = static_cast<int>(it.col());
+    }
+    if (only < 0) continue;
+    if (common >= 0 && common != only) return -1;
+    common = only;
+  }
+  return common;
+}
+
+/// Keeps only the states that agree with what the robot knows for sure (its
+/// waypoint, its gripper); false when nothing is left.
+bool conditionOnKnown(const compile::CompiledPartition& c, pomdp::Vector& b, int robotWaypoint, int gripper) {
+  double kept = 0;
+  for (int s = 0; s < b.size(); ++s) {
+    if (b[s] == 0) continue;
+    const auto v = c.decodeState(s);
+    if (v[0] != robotWaypoint || (c.hasGripper && gripper >= 0 && v.back() != gripper))
+      b[s] = 0;
+    else
+      kept += b[s];
+  }
+  if (!(kept > 0)) return false;
+  b /= kept;
+  return true;
+}
+
+std::string actionName(const compile::CompiledPartition& c, int a) {
+  if (a < static_cast<int>(c.actions.size()) && !c.actions[a].name.empty()) return c.actions[a].name;
+  if (a < static_cast<int>(c.model.actionNames.size())) return c.model.actionNames[a];
+  return "action" + std::to_string(a);
+}
+
+}  // namespace
+
+Coordinator::Coordinator(const world::WorldModel& world, std::vector<PartitionPolicy> partitions,
+                         sim::Simulator& simulator, CoordinatorSettings settings, PosteriorFunction posterior)
+    : world_(world),
+      partitions_(std::move(partitions)),
+      simulator_(simulator),
+      settings_(settings),
+      posterior_(std::move(posterior)) {
+  if (partitions_.empty()) throw Error("coordinator: no partitions");
+  for (const auto& p : partitions_) {
+    const auto& c = p.compiled;
+    if (p.policy.empty()) throw Error("coordinator: partition '" + c.partition.name + "' has an empty policy");
+    if (static_cast<int>(c.actions.size()) != c.model.numActions())
+      throw Error("coordinator: partition '" + c.partition.name + "' describes " + std::to_string(c.actions.size()) +
+                  " of its " + std::to_string(c.model.numActions()) + " actions");
+    if (c.waypoints.empty()) throw Error("coordinator: partition '" + c.partition.name + "' has no waypoints");
+  }
+  if (settings_.update == GlobalUpdate::Program && !posterior_)
+    throw Error("coordinator: the program update needs a posterior function (the compiler's)");
+  if (settings_.task && (settings_.carried < 0 || settings_.target < 0))
+    throw Error("coordinator: a task needs the carried and the target object");
+  if (settings_.episodeBudget < 1) throw InputError("coordinator: the episode budget must be at least 1 step");
+  belief_ = compile::GlobalBelief::initial(world_);
+  shown_ = belief_;
+  lastDecayStep_ = simulator_.step();
+}
+
+bool Coordinator::holding() const { return settings_.task && simulator_.held() == settings_.carried; }
+
+void Coordinator::pinCarried(compile::GlobalBelief& belief) const {
+  if (!holding()) return;
+  const auto& domain = world_.objects[settings_.carried].placements;
+  auto& p = belief.perObject[settings_.carried];
+  for (size_t j = 0; j < domain.size(); ++j) {
+    if (domain[j] == simulator_.robotPlacement()) {
+      std::fill(p.begin(), p.end(), 0.0);
+      p[j] = 1.0;
+      return;
+    }
+  }
+}
+
+int Coordinator::entryWaypoint(int n) const {
+  const auto& c = partitions_.at(static_cast<size_t>(n)).compiled;
+  const int robot = simulator_.robotPlacement();
+  const int inside = c.localWaypoint(robot);
+  if (inside >= 0) return inside;
+  int best = 0;
+  double bestDistance = std::numeric_limits<double>::infinity();
+  for (size_t w = 0; w < c.waypoints.size(); ++w) {
+    const double d = world_.travelDistance(robot, c.waypoints[w]);
+    if (d < bestDistance) {
+      bestDistance = d;
+      best = static_cast<int>(w);
+    }
+  }
+  return best;
+}
+
+DecisionRecord Coordinator::decide() const {
+  DecisionRecord d;
+  d.step = simulator_.step();
+  for (size_t n = 0; n < partitions_.size(); ++n) {
+    const auto& p = partitions_[n];
+    const pomdp::Vector b = p.compiled.projectBelief(world_, belief_, entryWaypoint(static_cast<int>(n)), holding());
+    d.values.push_back(p.policy.value(b));
+  }
+  // Algorithm 1: argmax for a task, argmin for information gain; first on ties.
+  d.selected = 0;
+  for (size_t n = 1; n < d.values.size(); ++n) {
+    const bool better = settings_.task ? d.values[n] > d.values[d.selected] : d.values[n] < d.values[d.selected];
+    if (better) d.selected = static_cast<int>(n);
+  }
+  return d;
+}
+
+bool Coordinator::finished() const {
+  if (simulator_.step() >= settings_.steps) return true;
+  return settings_.task && settings_.stopOnTaskComplete && trace_.taskCompleted;
+}
+
+void Coordinator::recordStep(int partition, const std::string& action, const std::string& observation,
+                             const std::vector<std::string>& commits) {
+  StepRecord r;
+  r.step = simulator_.step();
+  r.partition = partition;
+  r.action = action;
+  r.observation = observation;
+  r.truePlacement = simulator_.truePlacements();
+  r.holding = holding();
+  for (size_t i = 0; i < world_.objects.size(); ++i) {
+    const auto& domain = world_.objects[i].placements;
+    int truth = -1;
+    for (size_t j = 0; j < domain.size(); ++j)
+      if (domain[j] == r.truePlacement[i]) truth = static_cast<int>(j);
+    r.beliefTrue.push_back(truth >= 0 ? shown_.perObject[i][static_cast<size_t>(truth)] : 0.0);
+    r.hellinger.push_back(hellingerToTruth(shown_.perObject[i], truth));
+    r.commit.push_back(i < commits.size() ? commits[i] : "");
+  }
+  trace_.steps.push_back(std::move(r));
+}
+
+void Coordinator::liftLocal(int n, const pomdp::Vector& local, compile::GlobalBelief& into) const {
+  const auto& c = partitions_[static_cast<size_t>(n)].compiled;
+  for (size_t k = 0; k < c.objects.size(); ++k) {
+    if (holding() && c.objects[k].object == settings_.carried) continue;
+    c.liftMarginal(world_, into, static_cast<int>(k), c.objectMarginal(local, static_cast<int>(k)));
+  }
+}
+
+void Coordinator::runEpisode(int n) {
+  const PartitionPolicy& p = partitions_[static_cast<size_t>(n)];
+  const compile::CompiledPartition& c = p.compiled;
+  const compile::GlobalBelief episodeStart = belief_;
+  std::vector<compile::Observation> observations;
+
+  // Transit into the partition: deterministic navigation, one step, no observation.
+  const int entry = entryWaypoint(n);
+  if (c.waypoints[entry] != simulator_.robotPlacement()) {
+    simulator_.moveRobot(c.waypoints[entry]);
+    simulator_.tick();
+    pinCarried(shown_);
+    recordStep(n, "go_" + world_.placements[c.waypoints[entry]].name, "-", {});
+  }
+
+  auto gripperState = [&] {
+    if (holding()) return 1;
+    const bool delivered = trace_.taskCompleted && c.hasGripper && c.factorSizes.back() > 2;
+    return delivered ? 2 : 0;
+  };
+  pomdp::Vector b = c.projectBelief(world_, belief_, c.localWaypoint(simulator_.robotPlacement()), holding());
+  std::vector<int> constant(static_cast<size_t>(c.model.numActions()));
+  for (int a = 0; a < c.model.numActions(); ++a) constant[a] = constantObservation(c.model, a);
+
+  int actions = 0;
+  while (actions < settings_.episodeBudget && !finished()) {
+    const int a = p.policy.action(b);
+    if (a < 0 || a >= c.model.numActions())
+      throw ModelError("policy of partition '" + c.partition.name + "' chose action " + std::to_string(a) +
+                       " outside its model");
+    std::vector<int> choices;
+    pomdp::bestInformationReward(c.model, b, &choices);
+    std::vector<std::string> commits(world_.objects.size());
+    for (size_t k = 0; k < c.objects.size() && k < choices.size() && k < c.model.informationRewards.size(); ++k) {
+      const auto& ir = c.model.informationRewards[k];
+      commits[c.objects[k].object] =
+          choices[k] < 0 ? "null" : (choices[k] < static_cast<int>(ir.choiceNames.size()) ? ir.choiceNames[choices[k]]
+                                                                                           : std::to_string(choices[k]));
+    }
+    const compile::DomainAction& action = c.actions[a];
+    if (action.kind == compile::DomainAction::Kind::DoNothing) {
+      if (actions == 0) {  // nothing worth doing here: the robot idles one step
+        simulator_.tick();
+        recordStep(n, actionName(c, a), "-", commits);
+      }
+      break;
+    }
+    bool graspedCarried = false;
+    switch (action.kind) {
+      case compile::DomainAction::Kind::Move:
+        simulator_.moveRobot(c.waypoints.at(static_cast<size_t>(action.waypoint)));
+        break;
+      case compile::DomainAction::Kind::Grasp:
+        graspedCarried = simulator_.grasp(action.object) && action.object == settings_.carried;
+        break;
+      case compile::DomainAction::Kind::Place:
+        simulator_.place();
+        break;
+      default:
+        break;
+    }
+    simulator_.tick();
+    ++actions;
+    if (graspedCarried && trace_.graspStep < 0) trace_.graspStep = simulator_.step();
+    if (action.kind == compile::DomainAction::Kind::Place && settings_.task && !trace_.taskCompleted &&
+        simulator_.taskComplete(settings_.carried, settings_.target)) {
+      trace_.taskCompleted = true;
+      trace_.taskCompletedStep = simulator_.step();
+    }
+
+    // The observation: the camera for perception (and for any action whose
+    // model observation is informative), else the action's fixed observation.
+    int o = constant[a];
+    std::string observationText = "-";
+    if (action.kind == compile::DomainAction::Kind::Perceive || o < 0) {
+      std::vector<bool> seen(c.objects.size());
+      observationText.clear();
+      for (size_t k = 0; k < c.objects.size(); ++k) {
+        const int object = c.objects[k].object;
+        seen[k] = simulator_.camera(object);
+        if (!observationText.empty()) observationText += ' ';
+        observationText += world_.objects[object].name + (seen[k] ? "=yes" : "=no");
+        if (!(holding() && object == settings_.carried))
+          observations.push_back({simulator_.robotPlacement(), object, static_cast<bool>(seen[k])});
+      }
+      o = c.encodeObservation(seen);
+      if (observationText.empty()) observationText = "-";
+    }
+    const int robotWaypoint = c.localWaypoint(simulator_.robotPlacement());
+    const pomdp::Vector before = b;
+    bool consistent = true;
+    try {
+      b = pomdp::updateBelief(c.model, b, a, o);
+      consistent = conditionOnKnown(c, b, robotWaypoint, gripperState());
+    } catch (const ModelError& e) {
+      log::debug("{}", e.what());
+      consistent = false;
+    }
+    if (!consistent) {
+      // The model cannot explain what happened (e.g. a failed grasp it thought
+      // certain): keep what the objects' marginals said and re-project with
+      // the robot and gripper as they truly are.
+      compile::GlobalBelief now = episodeStart;
+      liftLocal(n, before, now);
+      b = c.projectBelief(world_, now, robotWaypoint, holding());
+    }
+    shown_ = episodeStart;
+    liftLocal(n, b, shown_);
+    pinCarried(shown_);
+    recordStep(n, actionName(c, a), observationText, commits);
+
+  }
+
+  // Fold the episode into the global belief.
+  if (settings_.update == GlobalUpdate::Program) {
+    belief_ = observations.empty() ? episodeStart : posterior_(episodeStart, observations);
+  } else {
+    belief_ = episodeStart;
+    liftLocal(n, b, belief_);
+  }
+  // The program knows nothing of the gripper: a carried (or delivered) object
+  // is where the trace last put it.
+  if (settings_.task && settings_.carried >= 0 && (holding() || trace_.taskCompleted || trace_.graspStep >= 0))
+    belief_.perObject[settings_.carried] = shown_.perObject[settings_.carried];
+  pinCarried(belief_);
+  shown_ = belief_;
+  // The last row of the episode reports the belief the knowledge layer now holds.
+  if (!trace_.steps.empty() && trace_.steps.back().step == simulator_.step()) {
+    StepRecord last = trace_.steps.back();
+    trace_.steps.pop_back();
+    std::vector<std::string> commits = last.commit;
+    const int lastPartition = last.partition;
+    recordStep(lastPartition, last.action, last.observation, commits);
+  }
+}
+
+bool Coordinator::macroStep() {
+  if (finished()) return false;
+  if (trace_.steps.empty()) recordStep(-1, "start", "-", {});
+  compile::decay(belief_, settings_.decayRate, static_cast<double>(simulator_.step() - lastDecayStep_));
+  lastDecayStep_ = simulator_.step();
+  pinCarried(belief_);
+  shown_ = belief_;
+  DecisionRecord d = decide();
+  trace_.decisions.push_back(d);
+  runEpisode(d.selected);
+  return !finished();
+}
+
+void Coordinator::run(const std::function<void(const Coordinator&)>& afterMacroStep) {
+  while (!finished()) {
+    macroStep();
+    if (afterMacroStep) afterMacroStep(*this);
+  }
+}
+
+}  // namespace semap::coordinate

@@ -1,0 +1,101 @@
+// Eq. 14 and model fingerprints.
+
+#include "semap/coordinate/metrics.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+
+#include "semap/core/error.hpp"
+
+namespace semap::coordinate {
+
+double hellingerDistance(const std::vector<double>& u, const std::vector<double>& v) {
+  if (u.size() != v.size())
+    throw Error("hellingerDistance: distributions of " + std::to_string(u.size()) + " and " +
+                std::to_string(v.size()) + " values");
+  double sum = 0;
+  for (size_t i = 0; i < u.size(); ++i) {
+    const double d = std::sqrt(std::max(0.0, u[i])) - std::sqrt(std::max(0.0, v[i]));
+    sum += d * d;
+  }
+  // rounding can push sum a hair above 2; H is at most 1
+  return std::min(1.0, std::sqrt(sum / 2.0));
+}
+
+double hellingerToTruth(const std::vector<double>& p, int truth) {
+  if (truth < 0 || truth >= static_cast<int>(p.size())) return 1.0;
+  std::vector<double> oneHot(p.size(), 0.0);
+  oneHot[static_cast<size_t>(truth)] = 1.0;
+  return hellingerDistance(p, oneHot);
+}
+
+namespace {
+
+struct Fnv {
+  uint64_t h = 1469598103934665603ull;
+  void bytes(const void* data, size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ull;
+    }
+  }
+  void text(const std::string& s) {
+    bytes(s.data(), s.size());
+    bytes("\0", 1);
+  }
+  void number(double x) {
+    if (x == 0) x = 0;  // -0 and 0 hash alike
+    bytes(&x, sizeof x);
+  }
+  void integer(int64_t x) { bytes(&x, sizeof x); }
+  void matrix(const pomdp::SparseMatrix& m) {
+    integer(m.rows());
+    integer(m.cols());
+    for (int r = 0; r < m.outerSize(); ++r)
+      for (pomdp::SparseMatrix::InnerIterator it(m, r); it; ++it) {
+        integer(it.row());
+        integer(it.col());
+        number(it.value());
+      }
+  }
+  std::string hex() const {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+  }
+};
+
+}  // namespace
+
+std::string modelFingerprint(const pomdp::Model& model) {
+  Fnv f;
+  f.text(model.name);
+  for (const auto& n : model.stateNames) f.text(n);
+  for (const auto& n : model.actionNames) f.text(n);
+  for (const auto& n : model.observationNames) f.text(n);
+  for (const auto& t : model.transition) f.matrix(t);
+  for (const auto& o : model.observation) f.matrix(o);
+  f.integer(model.reward.rows());
+  f.integer(model.reward.cols());
+  for (Eigen::Index i = 0; i < model.reward.size(); ++i) f.number(model.reward.data()[i]);
+  f.number(model.discount);
+  for (Eigen::Index i = 0; i < model.initialBelief.size(); ++i) f.number(model.initialBelief[i]);
+  for (const auto& ir : model.informationRewards) {
+    f.text(ir.name);
+    for (const auto& c : ir.choiceNames) f.text(c);
+    for (const auto& r : ir.rewards)
+      for (Eigen::Index i = 0; i < r.size(); ++i) f.number(r[i]);
+  }
+  return f.hex();
+}
+
+std::string fingerprint(const std::string& text) {
+  Fnv f;
+  f.bytes(text.data(), text.size());
+  return f.hex();
+}
+
+}  // namespace semap::coordinate

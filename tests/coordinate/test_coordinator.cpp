@@ -1,0 +1,223 @@
+// The coordinator on a mock house (tests/coordinate/mock_house.hpp): the loop
+// of Algorithm 1, the two global updates, checkpoint/resume.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "mock_house.hpp"
+#include "semap/coordinate/metrics.hpp"
+#include "semap/core/error.hpp"
+
+namespace {
+
+using namespace semap;
+
+struct Run {
+  world::WorldModel world = mock::house();
+  std::vector<coordinate::PartitionPolicy> parts = mock::partitions(world);
+};
+
+Run& shared() {
+  static Run run;
+  return run;
+}
+
+coordinate::CoordinatorSettings settings(coordinate::GlobalUpdate update, int steps = 40) {
+  coordinate::CoordinatorSettings s;
+  s.episodeBudget = 6;
+  s.steps = steps;
+  s.decayRate = 0.02;
+  s.update = update;
+  return s;
+}
+
+coordinate::PosteriorFunction programPosterior(const world::WorldModel& w) {
+  return [&w](const compile::GlobalBelief& prior, const std::vector<compile::Observation>& obs) {
+    return mock::posterior(w, prior, obs);
+  };
+}
+
+TEST(Metrics, HellingerDistance) {
+  EXPECT_NEAR(coordinate::hellingerDistance({0.5, 0.5}, {0.5, 0.5}), 0.0, 1e-15);
+  EXPECT_NEAR(coordinate::hellingerDistance({1, 0}, {0, 1}), 1.0, 1e-15);
+  std::vector<double> uniform(8, 0.125);
+  EXPECT_NEAR(coordinate::hellingerToTruth(uniform, 2), std::sqrt(1 - 1 / std::sqrt(8.0)), 1e-12);
+  EXPECT_NEAR(coordinate::hellingerToTruth({0.9, 0.1}, 0), std::sqrt(1 - std::sqrt(0.9)), 1e-12);
+  EXPECT_EQ(coordinate::hellingerToTruth({0.9, 0.1}, -1), 1.0);
+  EXPECT_THROW(coordinate::hellingerDistance({1}, {0.5, 0.5}), Error);
+}
+
+TEST(Metrics, ModelFingerprintChangesWithTheModel) {
+  auto& r = shared();
+  auto m = r.parts[0].compiled.model;
+  const auto f = coordinate::modelFingerprint(m);
+  EXPECT_EQ(f.size(), 16u);
+  EXPECT_EQ(f, coordinate::modelFingerprint(m));
+  m.reward(0, 0) += 1e-9;
+  EXPECT_NE(f, coordinate::modelFingerprint(m));
+}
+
+TEST(UpdateBelief, BayesRuleAndImpossibleObservation) {
+  auto& r = shared();
+  const auto& c = r.parts[1].compiled;  // room B: robot at b0, objects over {b0, none}
+  const auto g = compile::GlobalBelief::initial(r.world);
+  const auto b = c.projectBelief(r.world, g, 0);
+  const int perceive = 1;
+  const auto post = pomdp::updateBelief(c.model, b, perceive, c.encodeObservation({true, false}));
+  const auto m0 = c.objectMarginal(post, 0);
+  // P(cup at b0 | yes) = (1/3 * 0.85) / (1/3 * 0.85 + 2/3 * 0.05)
+  EXPECT_NEAR(m0[0], (0.85 / 3) / (0.85 / 3 + 0.1 / 3), 1e-12);
+  EXPECT_THROW(pomdp::updateBelief(c.model, b, 2, 3), ModelError) << "doNothing always observes o0";
+}
+
+TEST(Coordinator, SelectsArgminForInformationGainAndArgmaxForATask) {
+  auto& r = shared();
+  sim::Simulator simulator(r.world, *r.world.scenario, Seeder(7));
+  coordinate::Coordinator loop(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Lift));
+  const auto d = loop.decide();
+  ASSERT_EQ(d.values.size(), 2u);
+  const int argmin = d.values[0] <= d.values[1] ? 0 : 1;
+  EXPECT_EQ(d.selected, argmin);
+}
+
+TEST(Coordinator, HellingerStartsUniformAndFallsOnAStaticHouse) {
+  auto& r = shared();
+  sim::Simulator simulator(r.world, *r.world.scenario, Seeder(11));
+  coordinate::Coordinator loop(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Program),
+                               programPosterior(r.world));
+  loop.run();
+  const auto& t = loop.trace();
+  ASSERT_FALSE(t.steps.empty());
+  EXPECT_EQ(t.steps.front().step, 0);
+  EXPECT_EQ(t.steps.back().step, 40);
+  for (double h : t.steps.front().hellinger) EXPECT_NEAR(h, std::sqrt(1 - 1 / std::sqrt(3.0)), 1e-12);
+  double meanLast = 0;
+  for (size_t k = t.steps.size() - 10; k < t.steps.size(); ++k)
+    for (double h : t.steps[k].hellinger) meanLast += h / 20;
+  EXPECT_LT(meanLast, 0.45) << "the belief approaches the truth";
+  // steps are consecutive and every decision evaluates both partitions
+  for (size_t k = 1; k < t.steps.size(); ++k) EXPECT_EQ(t.steps[k].step, t.steps[k - 1].step + 1);
+  ASSERT_GE(t.decisions.size(), 2u);
+  for (const auto& d : t.decisions) {
+    EXPECT_EQ(d.values.size(), 2u);
+    EXPECT_GE(d.selected, 0);
+  }
+  for (const auto& d : t.decisions) {
+    const auto best = std::min_element(d.values.begin(), d.values.end()) - d.values.begin();
+    EXPECT_EQ(d.selected, best) << "Algorithm 1 picks argmin V_n for information gain";
+  }
+  // The book sits in room B, whose single placement the loop can judge by
+  // exclusion from room A (the paper's dining room): its belief sharpens.
+  EXPECT_LT(t.steps.back().hellinger[1], 0.3);
+}
+
+// Where the partition's model and the program coincide (same camera, objects
+// static within an episode), inference on the program and Eq. 13 applied to
+// the POMDP posterior give the same global belief, step for step.
+TEST(Coordinator, ProgramUpdateAgreesWithEquation13WhereTheModelsCoincide) {
+  auto& r = shared();
+  sim::Simulator s1(r.world, *r.world.scenario, Seeder(3));
+  sim::Simulator s2(r.world, *r.world.scenario, Seeder(3));
+  coordinate::Coordinator program(r.world, r.parts, s1, settings(coordinate::GlobalUpdate::Program),
+                                  programPosterior(r.world));
+  coordinate::Coordinator lift(r.world, r.parts, s2, settings(coordinate::GlobalUpdate::Lift));
+  program.run();
+  lift.run();
+  const auto& a = program.trace();
+  const auto& b = lift.trace();
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  for (size_t k = 0; k < a.steps.size(); ++k) {
+    EXPECT_EQ(a.steps[k].action, b.steps[k].action) << "step " << k;
+    for (size_t i = 0; i < a.steps[k].beliefTrue.size(); ++i)
+      EXPECT_NEAR(a.steps[k].beliefTrue[i], b.steps[k].beliefTrue[i], 1e-9) << "step " << k;
+  }
+  for (size_t i = 0; i < program.belief().perObject.size(); ++i)
+    for (size_t j = 0; j < 3; ++j) EXPECT_NEAR(program.belief().perObject[i][j], lift.belief().perObject[i][j], 1e-9);
+}
+
+TEST(Coordinator, FollowsAScheduledMoveWithAPeakAndRecovery) {
+  auto& r = shared();
+  world::WorldModel w = r.world;
+  w.scenario->steps = 80;
+  w.scenario->moves.push_back({30, 1, 0, {}});  // the book moves from b0 to a0 at step 30
+  sim::Simulator simulator(w, *w.scenario, Seeder(5));
+  coordinate::Coordinator loop(w, r.parts, simulator, settings(coordinate::GlobalUpdate::Lift, 80));
+  loop.run();
+  const auto& t = loop.trace();
+  EXPECT_EQ(t.steps[29].truePlacement[1], 2);
+  EXPECT_EQ(t.steps[30].truePlacement[1], 0);
+  EXPECT_GT(t.steps[30].hellinger[1], t.steps[29].hellinger[1]) << "the move makes the belief wrong: a peak";
+  EXPECT_LT(t.steps.back().hellinger[1], t.steps[30].hellinger[1]) << "and the loop recovers";
+}
+
+TEST(Coordinator, ResumeFromACheckpointGivesTheSameTrace) {
+  auto& r = shared();
+  const auto path = (std::filesystem::temp_directory_path() / "semap_loop_checkpoint.json").string();
+  coordinate::Trace whole;
+  {
+    sim::Simulator simulator(r.world, *r.world.scenario, Seeder(21));
+    coordinate::Coordinator loop(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Lift));
+    loop.run();
+    whole = loop.trace();
+  }
+  {
+    sim::Simulator simulator(r.world, *r.world.scenario, Seeder(21));
+    coordinate::Coordinator loop(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Lift));
+    loop.macroStep();
+    loop.macroStep();
+    loop.macroStep();
+    loop.saveCheckpoint(path);
+    EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  }  // "interrupted"
+  sim::Simulator simulator(r.world, *r.world.scenario, Seeder(999));  // a different seed: the checkpoint decides
+  coordinate::Coordinator loop(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Lift));
+  loop.loadCheckpoint(path);
+  loop.run();
+  const auto& t = loop.trace();
+  ASSERT_EQ(t.steps.size(), whole.steps.size());
+  for (size_t k = 0; k < t.steps.size(); ++k) {
+    EXPECT_EQ(t.steps[k].step, whole.steps[k].step);
+    EXPECT_EQ(t.steps[k].action, whole.steps[k].action) << k;
+    EXPECT_EQ(t.steps[k].observation, whole.steps[k].observation) << k;
+    EXPECT_EQ(t.steps[k].beliefTrue, whole.steps[k].beliefTrue) << k;  // bit for bit
+  }
+  ASSERT_EQ(t.decisions.size(), whole.decisions.size());
+  for (size_t k = 0; k < t.decisions.size(); ++k) EXPECT_EQ(t.decisions[k].values, whole.decisions[k].values);
+  std::filesystem::remove(path);
+}
+
+TEST(Coordinator, RefusesACheckpointOfOtherPolicies) {
+  auto& r = shared();
+  const auto path = (std::filesystem::temp_directory_path() / "semap_loop_checkpoint2.json").string();
+  sim::Simulator simulator(r.world, *r.world.scenario, Seeder(1));
+  coordinate::Coordinator loop(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Lift));
+  loop.macroStep();
+  loop.saveCheckpoint(path);
+  auto other = r.parts;
+  other[0].identity = "something-else";
+  sim::Simulator simulator2(r.world, *r.world.scenario, Seeder(1));
+  coordinate::Coordinator loop2(r.world, other, simulator2, settings(coordinate::GlobalUpdate::Lift));
+  EXPECT_THROW(loop2.loadCheckpoint(path), InputError);
+  { std::ofstream(path) << "{ not json"; }
+  EXPECT_THROW(loop2.loadCheckpoint(path), InputError);
+  EXPECT_THROW(loop2.loadCheckpoint(path + ".missing"), InputError);
+  std::filesystem::remove(path);
+}
+
+TEST(Coordinator, RejectsAnIncompleteSetup) {
+  auto& r = shared();
+  sim::Simulator simulator(r.world, *r.world.scenario, Seeder(1));
+  EXPECT_THROW(coordinate::Coordinator(r.world, {}, simulator, settings(coordinate::GlobalUpdate::Lift)), Error);
+  EXPECT_THROW(coordinate::Coordinator(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Program)), Error)
+      << "the program update needs a posterior";
+  auto empty = r.parts;
+  empty[1].policy.vectors.clear();
+  EXPECT_THROW(coordinate::Coordinator(r.world, empty, simulator, settings(coordinate::GlobalUpdate::Lift)), Error);
+}
+
+}  // namespace
