@@ -1,0 +1,179 @@
+// The paper's claims, checked on the outputs of `semap run` (short versions
+// of the apartment experiments with the quick configuration). They need the
+// whole pipeline (DSL, compiler, inference, solver plugins): a test skips,
+// saying why, when `semap run` is not available in this build.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kCli = SEMAP_CLI;
+const std::string kExamples = std::string(SEMAP_SOURCE_DIR) + "/examples/apartment/";
+
+int shell(const std::string& command) {
+  const std::string full = "SEMAP_PLUGIN_PATH='" + std::string(SEMAP_PLUGIN_DIR) + "' " + command;
+  const int rc = std::system(full.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+bool runAvailable() {
+  static const bool ok = shell("'" + kCli + "' run --help >/dev/null 2>&1") == 0;
+  return ok;
+}
+
+#define REQUIRE_PIPELINE()                                                                 \
+  do {                                                                                     \
+    if (!runAvailable()) GTEST_SKIP() << "`semap run` is not available in this build";     \
+  } while (0)
+
+using Table = std::vector<std::map<std::string, std::string>>;
+
+Table readCsv(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << "missing " << path;
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream s(line);
+    std::string h;
+    while (std::getline(s, h, ',')) header.push_back(h);
+  }
+  Table rows;
+  while (std::getline(in, line)) {
+    std::map<std::string, std::string> row;
+    std::stringstream s(line);
+    std::string f;
+    for (size_t k = 0; k < header.size() && std::getline(s, f, ','); ++k) row[header[k]] = f;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string outDir(const std::string& name) {
+  const fs::path dir = fs::path(SEMAP_BINARY_DIR) / "test-runs" / name;
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+/// Runs `semap run` quietly with the quick configuration; returns the exit code.
+int semapRun(const std::string& args) {
+  return shell("'" + kCli + "' --seed 1 --threads 1 --config '" + kExamples + "quick.toml' run " + args +
+               " --no-plots --quiet >/dev/null 2>&1");
+}
+
+/// object -> per step Hellinger distance
+std::map<std::string, std::vector<double>> hellingerByObject(const Table& steps) {
+  std::map<std::string, std::vector<double>> out;
+  for (const auto& r : steps) out[r.at("object")].push_back(std::stod(r.at("hellinger")));
+  return out;
+}
+
+TEST(Experiments, StaticHellingerStartsAt080AndFallsAndTheDiningRoomIsLeastVisited) {
+  REQUIRE_PIPELINE();
+  const auto out = outDir("static");
+  ASSERT_EQ(semapRun("'" + kExamples + "static.world' --out '" + out + "' --set run.steps=150"), 0);
+  const auto steps = readCsv(out + "/steps.csv");
+  ASSERT_FALSE(steps.empty());
+  for (const char* c : {"step", "partition", "action", "observation", "object", "true_placement", "belief_true",
+                        "hellinger"})
+    EXPECT_TRUE(steps.front().count(c)) << "steps.csv lacks column " << c;
+  const auto h = hellingerByObject(steps);
+  ASSERT_EQ(h.size(), 3u);
+  for (const auto& [object, series] : h) {
+    EXPECT_NEAR(series.front(), 0.804, 0.005) << object << " starts uniform over 8 placements";
+    double tail = 0;
+    for (size_t k = series.size() - 20; k < series.size(); ++k) tail += series[k] / 20;
+    EXPECT_LT(tail, series.front() - 0.2) << object << ": the distance falls";
+  }
+  const auto decisions = readCsv(out + "/decisions.csv");
+  std::map<std::string, int> selected;
+  for (const auto& r : decisions) selected[r.at("partition")] += std::stoi(r.at("selected"));
+  ASSERT_TRUE(selected.count("dining_room"));
+  for (const auto& [p, n] : selected) EXPECT_LE(selected["dining_room"], n) << "dining room vs " << p;
+  EXPECT_TRUE(fs::exists(out + "/manifest.json"));
+}
+
+TEST(Experiments, DynamicPeaksAfterEachChangeThenRecovers) {
+  REQUIRE_PIPELINE();
+  const auto out = outDir("dynamic");
+  ASSERT_EQ(semapRun("'" + kExamples + "dynamic.world' --out '" + out + "'"), 0);
+  const auto steps = readCsv(out + "/steps.csv");
+  std::map<std::string, std::vector<std::pair<std::string, double>>> series;  // object -> (truth, H) per step
+  for (const auto& r : steps) series[r.at("object")].push_back({r.at("true_placement"), std::stod(r.at("hellinger"))});
+  int changes = 0, recovered = 0;
+  for (const auto& [object, s] : series)
+    for (size_t k = 1; k < s.size(); ++k) {
+      if (s[k].first == s[k - 1].first) continue;
+      ++changes;
+      double peak = 0;
+      size_t end = k;
+      while (end < s.size() && (end == k || s[end].first == s[end - 1].first)) peak = std::max(peak, s[end++].second);
+      EXPECT_GT(peak, s[k - 1].second) << object << " moved at step " << k << ": a peak follows";
+      for (size_t m = k; m < end; ++m)
+        if (s[m].second <= 0.5) {
+          ++recovered;
+          break;
+        }
+    }
+  EXPECT_EQ(changes, 4) << "Table 2 moves mug_gray twice and pringles twice";
+  EXPECT_GE(recovered, 3) << "the belief recovers after (nearly) every change";
+}
+
+TEST(Experiments, RobustnessWithTwiceTheErrorsStaysClose) {
+  REQUIRE_PIPELINE();
+  const auto out = outDir("robustness");
+  ASSERT_EQ(semapRun("'" + kExamples + "robustness.world' --scenario fig4f --sweep-error 1,2 --seeds 2 --set run.steps=120 --out '" +
+                     out + "'"),
+            0);
+  const auto rows = readCsv(out + "/sweep_summary.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  const double e1 = std::stod(rows[0].at("mean_hellinger"));
+  const double e2 = std::stod(rows[1].at("mean_hellinger"));
+  EXPECT_LT(e1, 0.6);
+  EXPECT_LT(e2 - e1, 0.15) << "E = 1: " << e1 << ", E = 2: " << e2;
+}
+
+TEST(Experiments, CarryTaskCompletesInBothConfigurations) {
+  REQUIRE_PIPELINE();
+  for (const char* scenario : {"fig4g", "fig4h"}) {
+    const auto out = outDir(std::string("carry-") + scenario);
+    ASSERT_EQ(semapRun("'" + kExamples + "carry.world' --scenario " + scenario + " --out '" + out + "'"), 0);
+    std::ifstream in(out + "/manifest.json");
+    const auto m = nlohmann::json::parse(in);
+    EXPECT_TRUE(m.at("task_completed").get<bool>()) << scenario;
+  }
+}
+
+TEST(Experiments, ResumingAnInterruptedRunGivesTheSameTrace) {
+  REQUIRE_PIPELINE();
+  const auto whole = outDir("resume-whole");
+  const auto part = outDir("resume-part");
+  const std::string world = "'" + kExamples + "static.world' --set run.steps=60";
+  ASSERT_EQ(semapRun(world + " --out '" + part + "' --stop-after 25"), 0);
+  ASSERT_TRUE(fs::exists(part + "/checkpoint.json"));
+  ASSERT_EQ(semapRun(world + " --resume '" + part + "/checkpoint.json'"), 0);
+  // the same policies (an anytime solve under a time limit may differ run to run)
+  ASSERT_EQ(semapRun(world + " --out '" + whole + "' --policies '" + part + "/policies.json'"), 0);
+  std::ifstream a(whole + "/steps.csv"), b(part + "/steps.csv");
+  std::stringstream sa, sb;
+  sa << a.rdbuf();
+  sb << b.rdbuf();
+  EXPECT_FALSE(sa.str().empty());
+  EXPECT_EQ(sa.str(), sb.str());
+}
+
+}  // namespace
