@@ -1,0 +1,124 @@
+#pragma once
+/// @file The ProbLog engine: a program (clause database) read from ProbLog
+/// text or built programmatically, grounded for its queries and evidence into
+/// a GroundProgram, and evaluated by an InferenceBackend plugin.
+///
+/// Typical use (the world compiler, the coordinator, `semap prob`):
+///
+///     semap::logic::Program program;
+///     semap::DiagnosticSink sink;
+///     if (!program.loadFile("house.pl", sink)) { sink.render(std::cerr); ... }
+///     program.addFact("at(cup,kitchen_table)", 0.3);      // 0.3::at(cup,kitchen_table).
+///     program.addClause("found(X) :- at(X,P), seen(P).");  // any ProbLog clause
+///     program.addQuery("found(cup)");
+///     program.addEvidence("seen(kitchen_table)", true);
+///     semap::logic::GroundProgram gp = program.ground();  // throws semap::logic::LogicError
+///     auto backend = semap::loadInferenceBackend("exact");
+///     semap::InferenceResult r = semap::logic::evaluate(gp, *backend);
+///     for (auto& m : r.marginals) std::cout << m.query << ":\t" << m.probability << "\n";
+///
+/// Facts of the ground program are named by their ground atom (e.g.
+/// "at(cup,kitchen_table)"), so a caller can find a fact's index and change
+/// its probability with InferenceBackend::setProbabilities without grounding
+/// again. Program::toProblog() writes the whole program as ProbLog2 text.
+///
+/// Semantics are ProbLog2's: the distribution semantics with least models;
+/// annotated disjunctions become choice groups; negation is negation as
+/// failure on the ground program; positive cycles keep the least-model
+/// meaning (the GroundProgram is acyclic); negative cycles are errors.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "semap/core/diagnostics.hpp"
+#include "semap/core/error.hpp"
+#include "semap/logic/ground_program.hpp"
+#include "semap/plugin/inference.hpp"
+
+namespace semap::logic {
+
+/// An error of a ProbLog program found while grounding, carrying ProbLog2's
+/// error class (UnknownClause, NonGroundProbabilisticClause, NegativeCycle,
+/// NonGroundQuery, CallModeError, IndirectCallCycleError, InvalidValue,
+/// InstantiationError, TypeError, GroundingError, ...). The message names the
+/// file:line:col of the clause involved where there is one.
+class LogicError : public InputError {
+ public:
+  /// `kind` is ProbLog2's class name; `message` is the full rendered text.
+  LogicError(std::string kind, const std::string& message) : InputError(message), kind_(std::move(kind)) {}
+  /// ProbLog2's error class name.
+  const std::string& kind() const noexcept { return kind_; }
+
+ private:
+  std::string kind_;
+};
+
+/// Options of grounding.
+struct GroundingOptions {
+  /// Calls to undefined predicates fail instead of raising UnknownClause
+  /// (what the directive `:- unknown(fail).` sets).
+  bool unknownFails = false;
+  /// findall/3 and aggregates over more probabilistic solutions than this are refused
+  /// (they create 2^n alternative lists, as in ProbLog2).
+  size_t maxFindallChoices = 20;
+  /// Deepest nesting of calls before CallStackError (guards unbounded recursion).
+  size_t maxDepth = 100000;
+};
+
+/// Statistics of the last grounding.
+struct GroundingStats {
+  size_t tables = 0;        ///< tabled calls
+  size_t answers = 0;       ///< answers over all tables
+  size_t derivations = 0;   ///< distinct (atom, body) pairs
+  size_t cyclicComponents = 0;  ///< positive cycles broken
+  double seconds = 0;       ///< wall time of ground()
+};
+
+/// A ProbLog program: clauses, probabilistic facts and clauses, annotated
+/// disjunctions, queries and evidence. Not thread-safe; copyable only by
+/// re-reading (use toProblog()).
+class Program {
+ public:
+  Program();
+  ~Program();
+  Program(Program&&) noexcept;
+  Program& operator=(Program&&) noexcept;
+
+  /// Reads a ProbLog file (consult/1 paths are relative to it). Returns false
+  /// when errors were reported to `sink` (all of them, with file:line:col).
+  bool loadFile(const std::string& path, DiagnosticSink& sink);
+  /// Reads ProbLog text; `name` is used in diagnostics and as the base for consult/1.
+  bool loadString(const std::string& text, DiagnosticSink& sink, const std::string& name = "<string>");
+  /// Adds one clause (or directive) written in ProbLog; throws InputError on bad text.
+  void addClause(const std::string& clauseText);
+  /// Adds `probability::atom.`; throws InputError on a bad atom or probability.
+  void addFact(const std::string& atom, double probability);
+  /// Adds `query(atom).` (the atom may have variables: one query per answer).
+  void addQuery(const std::string& atom);
+  /// Adds `evidence(atom, value).`
+  void addEvidence(const std::string& atom, bool value);
+
+  /// Grounds the part of the program relevant to its queries and evidence.
+  /// Throws LogicError (ProbLog2's error classes) on an erroneous program.
+  GroundProgram ground(const GroundingOptions& options = {});
+  /// Statistics of the last ground().
+  const GroundingStats& stats() const;
+
+  /// The program as ProbLog2 text: every clause read or added, in order.
+  std::string toProblog() const;
+  /// Number of clauses (facts, rules, directives) held.
+  size_t clauseCount() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Runs `backend` on `program`: prepare + marginals with the program's evidence.
+InferenceResult evaluate(const GroundProgram& program, InferenceBackend& backend);
+/// Grounds `program` and runs `backend` on it.
+InferenceResult evaluate(Program& program, InferenceBackend& backend, const GroundingOptions& options = {});
+
+}  // namespace semap::logic

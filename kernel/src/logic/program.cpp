@@ -1,0 +1,487 @@
+// Program: reading ProbLog text into the clause database (directives,
+// probabilistic clauses and annotated disjunctions, negative heads,
+// aggregate heads), grounding on a thread with a large stack, export as
+// ProbLog text, and evaluation through an inference backend.
+
+#include <pthread.h>
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <functional>
+#include <optional>
+
+#include "database.hpp"
+#include "grounder.hpp"
+#include "semap/logic/engine.hpp"
+#include "semap/logic/reader.hpp"
+
+namespace semap::logic {
+
+const char* libraryText();
+
+namespace fs = std::filesystem;
+
+struct Program::Impl {
+  TermStore store;
+  Database db;
+  std::vector<TermId> source;  // user clauses and directives, for toProblog
+  std::vector<std::string> consulted;
+  GroundingStats stats;
+  bool unknownFails = false;
+  size_t anonymous = 0;
+
+  Impl() {
+    DiagnosticSink sink;
+    auto buf = std::make_shared<SourceBuffer>("library", libraryText());
+    for (const ReadClause& rc : readProgram(store, buf, sink)) addClause(rc, sink, "", true);
+    if (sink.hasErrors()) throw Error("internal: the built-in library does not read:\n" + sink.renderToString());
+  }
+
+  bool load(const std::shared_ptr<const SourceBuffer>& buf, DiagnosticSink& sink, const std::string& baseDir) {
+    const size_t before = sink.errorCount();
+    for (const ReadClause& rc : readProgram(store, buf, sink)) addClause(rc, sink, baseDir, false);
+    return sink.errorCount() == before;
+  }
+
+  // A ground arithmetic expression's value, when it has one without the machine.
+  std::optional<double> constant(TermId t) {
+    switch (store.tag(t)) {
+      case TermTag::Int: return static_cast<double>(store.intValue(t));
+      case TermTag::Float: return store.floatValue(t);
+      case TermTag::Compound: {
+        const std::string& f = store.symbolName(store.name(t));
+        if (store.arity(t) == 1 && f == "-") {
+          auto x = constant(store.arg(t, 0));
+          if (x) return -*x;
+          return std::nullopt;
+        }
+        if (store.arity(t) != 2) return std::nullopt;
+        auto x = constant(store.arg(t, 0)), y = constant(store.arg(t, 1));
+        if (!x || !y) return std::nullopt;
+        if (f == "+") return *x + *y;
+        if (f == "-") return *x - *y;
+        if (f == "*") return *x * *y;
+        if (f == "/") return *y == 0 ? std::nullopt : std::optional<double>(*x / *y);
+        if (f == "**" || f == "^") return std::pow(*x, *y);
+        return std::nullopt;
+      }
+      default: return std::nullopt;
+    }
+  }
+
+  Predicate& predicateOf(TermId head, bool library) {
+    auto& map = library ? db.libPredicates : db.predicates;
+    auto key = predicateKey(store.name(head), store.arity(head));
+    auto it = map.find(key);
+    if (it == map.end()) {
+      Predicate p;
+      p.name = store.name(head);
+      p.arity = store.arity(head);
+      p.library = library;
+      it = map.emplace(key, std::move(p)).first;
+    }
+    return it->second;
+  }
+
+  // Checks a head; reports and returns false when it cannot be defined.
+  bool checkHead(TermId head, const SourceLocation& loc, DiagnosticSink& sink, bool library) {
+    if (!store.callable(head)) {
+      sink.error(loc, "unexpected fact '" + store.str(head) + "': a clause head must be an atom or compound term (GroundingError)");
+      return false;
+    }
+    const std::string& n = store.symbolName(store.name(head));
+    const uint32_t a = store.arity(head);
+    if ((a == 2 && (n == "," || n == ";" || n == "->" || n == ":-" || n == "<-")) ||
+        (a == 1 && (n == "\\+" || n == "not"))) {
+      sink.error(loc, "unexpected fact '" + store.str(head) + "' (GroundingError)");
+      return false;
+    }
+    if (!library && isBuiltinPredicate(n, a)) {
+      sink.error(loc, "cannot overwrite built-in '" + n + "/" + std::to_string(a) + "' (AccessError)");
+      return false;
+    }
+    return true;
+  }
+
+  // Replaces a head argument written f<X> (library(aggregate)) by a variable
+  // and wraps the body in '$aggregate'.
+  void aggregateHead(TermId& head, TermId& body, uint32_t& nvars) {
+    auto rewrite = [&](TermId h, TermId& out) -> bool {
+      if (store.tag(h) != TermTag::Compound) return false;
+      std::vector<TermId> args(store.args(h), store.args(h) + store.arity(h));
+      int at = -1;
+      for (size_t i = 0; i < args.size(); ++i)
+        if (store.is(args[i], store.sDollarAgg, 2)) at = static_cast<int>(i);
+      if (at < 0) return false;
+      TermId agg = args[static_cast<size_t>(at)];
+      TermId r = store.var(nvars++);
+      std::vector<TermId> group;
+      for (size_t i = 0; i < args.size(); ++i)
+        if (static_cast<int>(i) != at) group.push_back(args[i]);
+      args[static_cast<size_t>(at)] = r;
+      out = store.compound(store.name(h), args);
+      TermId g = store.compound(store.symbol("$group"), group);
+      std::vector<TermId> a = {store.arg(agg, 0), store.arg(agg, 1), g, body, r};
+      body = store.compound(store.symbol("$aggregate"), a);
+      return true;
+    };
+    TermId out;
+    if (rewrite(head, out)) {
+      head = out;
+      return;
+    }
+    if (store.is(head, store.sColon, 2)) {
+      TermId inner = store.arg(head, 1);
+      if (rewrite(inner, out)) {
+        TermId a[2] = {store.arg(head, 0), out};
+        head = store.compound(store.sColon, a, 2);
+      }
+    }
+  }
+
+  void directive(TermId d, const ReadClause& rc, DiagnosticSink& sink, const std::string& baseDir, bool library) {
+    const std::string n = store.callable(d) ? store.symbolName(store.name(d)) : "";
+    const uint32_t a = store.callable(d) ? store.arity(d) : 0;
+    if ((n == "consult" || n == "include") && a == 1) {
+      TermId f = store.arg(d, 0);
+      std::vector<TermId> files;
+      if (store.is(f, store.sDot, 2)) {
+        for (TermId x = f; store.is(x, store.sDot, 2); x = store.arg(x, 1)) files.push_back(store.arg(x, 0));
+      } else {
+        files.push_back(f);
+      }
+      for (TermId x : files) consult(x, rc.location, sink, baseDir);
+      return;
+    }
+    if (store.is(d, store.sDot, 2)) {
+      for (TermId x = d; store.is(x, store.sDot, 2); x = store.arg(x, 1)) consult(store.arg(x, 0), rc.location, sink, baseDir);
+      return;
+    }
+    if (!library) source.push_back(rc.term);
+    if (n == "use_module" && (a == 1 || a == 2)) {
+      TermId m = store.arg(d, 0);
+      if (store.is(m, store.symbol("library"), 1)) {
+        static const std::vector<std::string> known = {"lists", "apply", "aggregate", "collect", "cut",
+                                                       "scope", "string", "assert", "control", "builtin"};
+        std::string lib = store.callable(store.arg(m, 0)) ? store.symbolName(store.name(store.arg(m, 0))) : "";
+        bool ok = false;
+        for (const auto& k : known) ok = ok || k == lib;
+        if (!ok) sink.warning(rc.location, "library(" + lib + ") is not available; its predicates are unknown");
+        return;
+      }
+      consult(m, rc.location, sink, baseDir);
+      return;
+    }
+    if (n == "unknown" && a == 1) {
+      unknownFails = store.str(store.arg(d, 0)) == "fail";
+      return;
+    }
+    static const std::vector<std::string> ignored = {"dynamic", "discontiguous", "set_prolog_flag",
+                                                     "initialization", "ensure_loaded", "style_check", "module"};
+    for (const auto& k : ignored)
+      if (k == n) return;
+    sink.warning(rc.location, "the directive '" + store.str(d) + "' is ignored");
+  }
+
+  void consult(TermId f, const SourceLocation& loc, DiagnosticSink& sink, const std::string& baseDir) {
+    std::string name = store.tag(f) == TermTag::Atom || store.tag(f) == TermTag::String
+                           ? store.symbolName(store.name(f))
+                           : store.str(f);
+    fs::path p = fs::path(name);
+    if (p.is_relative() && !baseDir.empty()) p = fs::path(baseDir) / p;
+    if (!fs::exists(p) && fs::exists(fs::path(p.string() + ".pl"))) p = fs::path(p.string() + ".pl");
+    if (!fs::exists(p)) {
+      sink.error(loc, "consult: cannot find the file '" + name + "' (" + p.string() + ")");
+      return;
+    }
+    std::string canon = fs::weakly_canonical(p).string();
+    for (const auto& c : consulted)
+      if (c == canon) return;  // each file once: also breaks consult cycles
+    consulted.push_back(canon);
+    std::shared_ptr<const SourceBuffer> buf;
+    try {
+      buf = SourceBuffer::fromFile(p.string());
+    } catch (const Error& e) {
+      sink.error(loc, e.what());
+      return;
+    }
+    load(buf, sink, p.parent_path().string());
+  }
+
+  void addClause(const ReadClause& rc, DiagnosticSink& sink, const std::string& baseDir, bool library) {
+    TermId t = rc.term;
+    const SourceLocation& loc = rc.location;
+    if (store.is(t, store.sNeck, 1)) {
+      directive(store.arg(t, 0), rc, sink, baseDir, library);
+      return;
+    }
+    TermId head = t, body = store.trueAtom();
+    if (store.is(t, store.sNeck, 2) || store.is(t, store.sLeftArrow, 2)) {
+      head = store.arg(t, 0);
+      body = store.arg(t, 1);
+    }
+    if (store.tag(head) == TermTag::Var || store.tag(body) == TermTag::Var) {
+      if (store.tag(head) == TermTag::Var) {
+        sink.error(loc, "a clause head is a variable (GroundingError)");
+        return;
+      }
+    }
+    uint32_t nvars = store.varCount(t);
+    // annotated heads: p::h, p1::h1; p2::h2, \+h, p::\+h
+    std::vector<TermId> alts;
+    if (store.is(head, store.sSemicolon, 2) || store.is(head, store.sProb, 2)) {
+      for (TermId x = head;;) {
+        if (store.is(x, store.sSemicolon, 2)) {
+          alts.push_back(store.arg(x, 0));
+          x = store.arg(x, 1);
+        } else {
+          alts.push_back(x);
+          break;
+        }
+      }
+    }
+    if (!alts.empty()) {
+      AnnotatedDisjunction ad;
+      ad.body = body;
+      ad.location = loc;
+      std::vector<bool> negative;
+      double sum = 0;
+      bool sumKnown = true;
+      for (TermId alt : alts) {
+        if (!store.is(alt, store.sProb, 2)) {
+          sink.error(loc, "unexpected fact '" + store.str(head) +
+                              "': every head of an annotated disjunction needs a probability (GroundingError)");
+          return;
+        }
+        TermId p = store.arg(alt, 0), h = store.arg(alt, 1);
+        bool neg = false;
+        if (store.is(h, store.sNot, 1)) {
+          neg = true;
+          h = store.arg(h, 0);
+        }
+        if (!checkHead(h, loc, sink, library)) return;
+        auto v = constant(p);
+        if (v) {
+          if (*v < 0 || *v > 1 + 1e-12) {
+            sink.error(loc, "the probability " + formatFloat(*v) + " of '" + store.str(h) +
+                                "' is not in [0, 1] (InvalidValue)");
+            return;
+          }
+          sum += *v;
+        } else if (store.tag(p) != TermTag::Var && !store.callable(p)) {
+          sink.error(loc, "'" + store.str(p) + "' is not a probability (InvalidValue)");
+          return;
+        } else {
+          sumKnown = false;
+        }
+        ad.heads.push_back(h);
+        ad.probabilities.push_back(p);
+        negative.push_back(neg);
+      }
+      if (sumKnown && sum > 1 + 1e-9) {
+        sink.error(loc, "the probabilities of the annotated disjunction sum to " + formatFloat(sum) +
+                            ", more than 1 (InvalidValue)");
+        return;
+      }
+      ad.nvars = nvars;
+      ad.keyVars = keyVariables(ad);
+      const int adIndex = static_cast<int>(db.ads.size());
+      db.ads.push_back(ad);
+      for (size_t i = 0; i < ad.heads.size(); ++i) {
+        Clause c;
+        c.head = ad.heads[i];
+        c.body = body;
+        c.nvars = nvars;
+        c.ad = adIndex;
+        c.headIndex = static_cast<int>(i);
+        c.negative = negative[i];
+        c.library = library;
+        c.location = loc;
+        push(c, library);
+      }
+      if (!library) source.push_back(t);
+      return;
+    }
+    bool neg = false;
+    if (store.is(head, store.sNot, 1)) {
+      neg = true;
+      head = store.arg(head, 0);
+    }
+    if (!checkHead(head, loc, sink, library)) return;
+    aggregateHead(head, body, nvars);
+    Clause c;
+    c.head = head;
+    c.body = body;
+    c.nvars = nvars;
+    c.negative = neg;
+    c.library = library;
+    c.location = loc;
+    push(c, library);
+    if (!library) source.push_back(t);
+  }
+
+  // Variables of the heads, the probabilities and the body outside of
+  // meta calls (findall/3, \+, forall/2, ...), whose bindings are local.
+  std::vector<uint32_t> keyVariables(const AnnotatedDisjunction& ad) {
+    std::vector<char> in(ad.nvars, 0);
+    std::function<void(TermId)> mark = [&](TermId t) {
+      if (store.ground(t)) return;
+      if (store.tag(t) == TermTag::Var) {
+        in[store.varIndex(t)] = 1;
+        return;
+      }
+      for (uint32_t i = 0; i < store.arity(t); ++i) mark(store.arg(t, i));
+    };
+    std::function<void(TermId)> body = [&](TermId g) {
+      if (store.ground(g)) return;
+      if (store.tag(g) != TermTag::Compound) {
+        mark(g);
+        return;
+      }
+      const std::string& n = store.symbolName(store.name(g));
+      const uint32_t a = store.arity(g);
+      if ((n == "," || n == ";" || n == "->" || n == "*->") && a == 2) {
+        body(store.arg(g, 0));
+        body(store.arg(g, 1));
+        return;
+      }
+      if (((n == "\\+" || n == "not") && a == 1) || (n == "forall" && a == 2)) return;
+      if ((n == "findall" || n == "all" || n == "all_or_none" || n == "aggregate_all") && (a == 3 || a == 4)) {
+        for (uint32_t i = 2; i < a; ++i) mark(store.arg(g, i));
+        return;
+      }
+      mark(g);
+    };
+    for (TermId h : ad.heads) mark(h);
+    for (TermId p : ad.probabilities) mark(p);
+    body(ad.body);
+    std::vector<uint32_t> out;
+    for (uint32_t k = 0; k < ad.nvars; ++k)
+      if (in[k]) out.push_back(k);
+    return out;
+  }
+
+  void push(const Clause& c, bool library) {
+    Predicate& p = predicateOf(c.head, library);
+    auto idx = static_cast<uint32_t>(db.clauses.size());
+    db.clauses.push_back(c);
+    if (c.negative) p.negClauses.push_back(idx);
+    else p.clauses.push_back(idx);
+    if (c.body != store.trueAtom() || c.negative) p.factsOnly = false;
+    p.indexed = false;
+    p.byFirst.clear();
+    p.varFirst.clear();
+  }
+};
+
+Program::Program() : impl_(std::make_unique<Impl>()) {}
+Program::~Program() = default;
+Program::Program(Program&&) noexcept = default;
+Program& Program::operator=(Program&&) noexcept = default;
+
+bool Program::loadFile(const std::string& path, DiagnosticSink& sink) {
+  std::shared_ptr<const SourceBuffer> buf;
+  try {
+    buf = SourceBuffer::fromFile(path);
+  } catch (const InputError& e) {
+    sink.error(SourceLocation{path, 0, 0, 1}, e.what());
+    return false;
+  }
+  std::string canon = fs::weakly_canonical(fs::path(path)).string();
+  impl_->consulted.push_back(canon);
+  return impl_->load(buf, sink, fs::path(path).parent_path().string());
+}
+
+bool Program::loadString(const std::string& text, DiagnosticSink& sink, const std::string& name) {
+  auto buf = std::make_shared<SourceBuffer>(name, text);
+  std::string base = name.empty() || name[0] == '<' ? std::string() : fs::path(name).parent_path().string();
+  return impl_->load(buf, sink, base);
+}
+
+void Program::addClause(const std::string& clauseText) {
+  DiagnosticSink sink;
+  std::string name = "<clause " + std::to_string(++impl_->anonymous) + ">";
+  loadString(clauseText, sink, name);
+  sink.throwIfErrors();
+}
+
+void Program::addFact(const std::string& atom, double probability) {
+  if (!(probability >= 0 && probability <= 1))
+    throw InputError("addFact: the probability " + formatFloat(probability) + " of '" + atom + "' is not in [0, 1]");
+  addClause(formatFloat(probability) + "::(" + atom + ").");
+}
+
+void Program::addQuery(const std::string& atom) { addClause("query((" + atom + "))."); }
+
+void Program::addEvidence(const std::string& atom, bool value) {
+  addClause("evidence((" + atom + ")," + (value ? "true" : "false") + ").");
+}
+
+namespace {
+
+struct GroundJob {
+  Program::Impl* impl;
+  GroundingOptions options;
+  GroundProgram result;
+  std::exception_ptr error;
+};
+
+void* groundThread(void* arg) {
+  auto* job = static_cast<GroundJob*>(arg);
+  try {
+    Grounder g(job->impl->store, job->impl->db, job->options);
+    job->result = g.run(job->impl->stats);
+  } catch (...) {
+    job->error = std::current_exception();
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+GroundProgram Program::ground(const GroundingOptions& options) {
+  auto start = std::chrono::steady_clock::now();
+  GroundJob job{impl_.get(), options, {}, nullptr};
+  if (impl_->unknownFails) job.options.unknownFails = true;
+  impl_->stats = GroundingStats{};
+  // Resolution recurses once per nested call: run it on a thread with a
+  // large (lazily committed) stack so deep recursion cannot overflow.
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setstacksize(&attr, size_t(1) << 29);
+  pthread_t thread;
+  if (pthread_create(&thread, &attr, groundThread, &job) != 0) {
+    pthread_attr_destroy(&attr);
+    groundThread(&job);
+  } else {
+    pthread_attr_destroy(&attr);
+    pthread_join(thread, nullptr);
+  }
+  if (job.error) std::rethrow_exception(job.error);
+  impl_->stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return std::move(job.result);
+}
+
+const GroundingStats& Program::stats() const { return impl_->stats; }
+
+std::string Program::toProblog() const {
+  std::string out;
+  for (TermId t : impl_->source) out += impl_->store.source(t) + ".\n";
+  return out;
+}
+
+size_t Program::clauseCount() const { return impl_->source.size(); }
+
+InferenceResult evaluate(const GroundProgram& program, InferenceBackend& backend) {
+  backend.prepare(program);
+  return backend.marginals({}, true);
+}
+
+InferenceResult evaluate(Program& program, InferenceBackend& backend, const GroundingOptions& options) {
+  GroundProgram gp = program.ground(options);
+  return evaluate(gp, backend);
+}
+
+}  // namespace semap::logic
