@@ -1,0 +1,308 @@
+#include "exact_backend.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "semap/core/error.hpp"
+
+namespace semap::inference {
+
+using logic::EvidenceItem;
+using logic::GroundNode;
+using logic::Literal;
+
+namespace {
+constexpr Bdd::Ref kUncompiled = 0xFFFFFFFFu;
+constexpr size_t kMaxCachedEvidenceSets = 64;
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The evidence as a sorted set of literals that must hold; throws on x and -x.
+std::vector<Literal> evidenceKey(const std::vector<EvidenceItem>& evidence) {
+  std::vector<Literal> key;
+  key.reserve(evidence.size());
+  for (const EvidenceItem& e : evidence) key.push_back(e.value ? e.literal : -e.literal);
+  std::sort(key.begin(), key.end());
+  key.erase(std::unique(key.begin(), key.end()), key.end());
+  return key;
+}
+}  // namespace
+
+ExactBackend::ExactBackend() { params_ = ParamSet(parameters()); }
+
+PluginInfo ExactBackend::info() const {
+  return {"exact", Category::Inference, "1.0",
+          "Exact marginals: ground program compiled to an OBDD, weighted model counting, kept for new probabilities"};
+}
+
+Capabilities ExactBackend::capabilities() const {
+  Capabilities c;
+  c.exact = true;
+  c.evidence = true;
+  c.incremental = true;
+  c.deterministic = true;
+  c.parallel = false;
+  return c;
+}
+
+std::vector<ParamSpec> ExactBackend::parameters() const {
+  return {
+      ParamSpec::choice("order", "topdown", {"topdown", "force", "dfs", "index"},
+                        "BDD variable order: topdown (facts by the first node using them, latest first), force "
+                        "(FORCE hyperedge placement from the depth-first order), dfs (first visit from the queries), "
+                        "index (the program's node order)"),
+      ParamSpec::integer("max_nodes", 50000000, 1000, 2000000000.0,
+                         "refuse (ModelError) when the BDD would grow past this many nodes (16 bytes each)"),
+  };
+}
+
+void ExactBackend::configure(const ParamSet& params) {
+  parseOrderHeuristic(params.getString("order"));  // refuse a bad value now
+  Plugin::configure(params);
+}
+
+void ExactBackend::prepare(const logic::GroundProgram& program) {
+  prepared_ = false;
+  cache_.clear();
+  program.validate();
+  program_ = program;
+  stats_ = Stats{};
+  const auto t0 = std::chrono::steady_clock::now();
+
+  std::vector<Literal> roots;
+  for (const auto& q : program_.queries) roots.push_back(q.literal);
+  for (const auto& e : program_.evidence) roots.push_back(e.literal);
+  const std::vector<int> order = factOrder(program_, roots, parseOrderHeuristic(params_.getString("order")));
+  stats_.orderSeconds = secondsSince(t0);
+
+  const size_t nf = program_.facts.size();
+  bdd_ = std::make_unique<Bdd>(static_cast<uint32_t>(nf), static_cast<size_t>(params_.getInt("max_nodes")));
+  factLevel_.assign(nf, 0);
+  for (size_t i = 0; i < order.size(); ++i) factLevel_[static_cast<size_t>(order[i])] = static_cast<uint32_t>(i);
+  pTrue_.assign(nf, 0.0);
+  pFalse_.assign(nf, 1.0);
+  factBdd_.assign(nf, Bdd::kFalse);
+  for (size_t f = 0; f < nf; ++f) {
+    if (program_.facts[f].group >= 0) continue;
+    factBdd_[f] = bdd_->variable(factLevel_[f]);
+    updateWeights(static_cast<int>(f));
+  }
+  // a group's facts: fact i = not c_1 and ... not c_{i-1} and c_i over its chain
+  // variables c_j, whose weights are the conditional probabilities
+  for (size_t g = 0; g < program_.groups.size(); ++g) {
+    Bdd::Ref prefix = Bdd::kTrue;
+    for (int m : program_.groups[g].facts) {
+      const Bdd::Ref c = bdd_->variable(factLevel_[static_cast<size_t>(m)]);
+      factBdd_[static_cast<size_t>(m)] = bdd_->conj(prefix, c);
+      prefix = bdd_->conj(prefix, Bdd::negate(c));
+    }
+    updateGroupWeights(static_cast<int>(g));
+  }
+  stats_.variables = nf;
+  nodeBdd_.assign(program_.nodes.size(), kUncompiled);
+  nodeBdd_[0] = Bdd::kTrue;
+  std::vector<int> rootNodes;
+  for (Literal l : roots) rootNodes.push_back(logic::nodeOf(l));
+  compileNodes(rootNodes);
+  entryFor(evidenceKey(program_.evidence));
+  stats_.compileSeconds = secondsSince(t0) - stats_.orderSeconds;
+  prepared_ = true;
+}
+
+void ExactBackend::updateWeights(int fact) {
+  const auto& f = program_.facts[static_cast<size_t>(fact)];
+  if (f.group >= 0) {
+    updateGroupWeights(f.group);
+    return;
+  }
+  const uint32_t level = factLevel_[static_cast<size_t>(fact)];
+  pTrue_[level] = f.probability;
+  pFalse_[level] = 1.0 - f.probability;
+}
+
+void ExactBackend::updateGroupWeights(int group) {
+  double rem = 1.0;
+  for (int m : program_.groups[static_cast<size_t>(group)].facts) {
+    const double p = program_.facts[static_cast<size_t>(m)].probability;
+    const uint32_t level = factLevel_[static_cast<size_t>(m)];
+    if (rem <= 0 || p >= rem) {
+      pTrue_[level] = rem > 0 ? 1.0 : 0.0;
+      pFalse_[level] = rem > 0 ? 0.0 : 1.0;
+    } else {
+      pTrue_[level] = p / rem;
+      pFalse_[level] = (rem - p) / rem;
+    }
+    rem = std::max(0.0, rem - p);
+  }
+}
+
+Bdd::Ref ExactBackend::literalBdd(Literal l) const {
+  const Bdd::Ref r = nodeBdd_[static_cast<size_t>(logic::nodeOf(l))];
+  return logic::isNegated(l) ? Bdd::negate(r) : r;
+}
+
+void ExactBackend::compileNodes(const std::vector<int>& roots) {
+  // mark the uncompiled part of the roots' cone, then compile it children first
+  std::vector<char> need(program_.nodes.size(), 0);
+  int highest = -1;
+  for (int r : roots)
+    if (nodeBdd_[static_cast<size_t>(r)] == kUncompiled) {
+      need[static_cast<size_t>(r)] = 1;
+      highest = std::max(highest, r);
+    }
+  for (int i = highest; i > 0; --i) {
+    if (!need[static_cast<size_t>(i)]) continue;
+    for (Literal c : program_.nodes[static_cast<size_t>(i)].children) {
+      const auto ci = static_cast<size_t>(logic::nodeOf(c));
+      if (nodeBdd_[ci] == kUncompiled) need[ci] = 1;
+    }
+  }
+  for (int i = 1; i <= highest; ++i) {
+    if (!need[static_cast<size_t>(i)]) continue;
+    const GroundNode& n = program_.nodes[static_cast<size_t>(i)];
+    Bdd::Ref r = Bdd::kTrue;
+    switch (n.kind) {
+      case GroundNode::Kind::True:
+        r = Bdd::kTrue;
+        break;
+      case GroundNode::Kind::Fact:
+        r = factBdd_[static_cast<size_t>(n.fact)];
+        break;
+      case GroundNode::Kind::And:
+      case GroundNode::Kind::Or: {
+        std::vector<Bdd::Ref> kids;
+        kids.reserve(n.children.size());
+        for (Literal c : n.children) kids.push_back(literalBdd(c));
+        r = n.kind == GroundNode::Kind::And ? bdd_->conjAll(std::move(kids)) : bdd_->disjAll(std::move(kids));
+        break;
+      }
+    }
+    nodeBdd_[static_cast<size_t>(i)] = r;
+    ++stats_.compiledNodes;
+  }
+  stats_.bddNodes = bdd_->size();
+}
+
+ExactBackend::EvidenceEntry& ExactBackend::entryFor(const std::vector<Literal>& key) {
+  auto it = cache_.find(key);
+  if (it != cache_.end()) return it->second;
+  if (cache_.size() >= kMaxCachedEvidenceSets) {
+    // forget the conditioned circuits and drop the nodes only they used
+    cache_.clear();
+    std::vector<Bdd::Ref*> keep;
+    for (auto& r : nodeBdd_)
+      if (r != kUncompiled) keep.push_back(&r);
+    for (auto& r : factBdd_) keep.push_back(&r);
+    bdd_->compact(keep);
+  }
+  std::vector<int> nodes;
+  for (Literal l : key) nodes.push_back(logic::nodeOf(l));
+  compileNodes(nodes);
+  EvidenceEntry entry;
+  std::vector<Bdd::Ref> lits;
+  lits.reserve(key.size());
+  for (Literal l : key) lits.push_back(literalBdd(l));
+  // deepest top variable first, folded one by one: on chains each step adds O(1) nodes
+  std::sort(lits.begin(), lits.end(),
+            [&](Bdd::Ref a, Bdd::Ref b) { return bdd_->level(a) > bdd_->level(b); });
+  Bdd::Ref e = Bdd::kTrue;
+  for (Bdd::Ref l : lits) {
+    e = bdd_->conj(e, l);
+    if (e == Bdd::kFalse) break;
+  }
+  entry.evidence = e;
+  std::vector<Bdd::Ref> roots{e};
+  for (const auto& q : program_.queries) {
+    const Bdd::Ref qe = e == Bdd::kFalse ? Bdd::kFalse : bdd_->conj(literalBdd(q.literal), e);
+    entry.conditioned.push_back(qe);
+    roots.push_back(qe);
+  }
+  entry.sweep = bdd_->sweepOf(roots);
+  stats_.bddNodes = bdd_->size();
+  return cache_.emplace(key, std::move(entry)).first->second;
+}
+
+std::string ExactBackend::literalName(Literal l) const {
+  const auto& n = program_.nodes[static_cast<size_t>(logic::nodeOf(l))];
+  std::string name = n.name.empty() ? "node " + std::to_string(logic::nodeOf(l)) : n.name;
+  return name + (logic::isNegated(l) ? "=false" : "=true");
+}
+
+InferenceResult ExactBackend::marginals(const std::vector<EvidenceItem>& evidence, bool useProgramEvidence) {
+  if (!prepared_) throw Error("exact inference: marginals() called before prepare()");
+  const std::vector<EvidenceItem>& used =
+      (evidence.empty() && useProgramEvidence) ? program_.evidence : evidence;
+  for (const EvidenceItem& e : used)
+    if (e.literal == 0 || static_cast<size_t>(logic::nodeOf(e.literal)) >= program_.nodes.size())
+      throw ModelError("exact inference: evidence literal " + std::to_string(e.literal) +
+                       " is not a node of the prepared program");
+  const std::vector<Literal> key = evidenceKey(used);
+  EvidenceEntry& entry = entryFor(key);
+  bdd_->evaluate(entry.sweep, pTrue_, pFalse_, pos_, neg_);
+  stats_.circuitNodes = entry.sweep.size();
+  const Scaled pe = Bdd::valueOf(entry.evidence, pos_, neg_);
+  if (pe.isZero()) {
+    std::ostringstream os;
+    os << "exact inference: the evidence has probability 0 (";
+    for (size_t i = 0; i < key.size(); ++i) os << (i ? ", " : "") << literalName(key[i]);
+    os << ")";
+    throw ModelError(os.str());
+  }
+  InferenceResult result;
+  result.evidenceProbability = pe.value();
+  result.marginals.reserve(program_.queries.size());
+  for (size_t q = 0; q < program_.queries.size(); ++q) {
+    const Scaled pq = Bdd::valueOf(entry.conditioned[q], pos_, neg_);
+    const double p = std::clamp(ratio(pq, pe), 0.0, 1.0);
+    result.marginals.push_back(Marginal{program_.queries[q].name, p, 0.0});
+  }
+  return result;
+}
+
+void ExactBackend::setProbabilities(const std::vector<logic::ProbabilityUpdate>& updates) {
+  if (!prepared_) throw Error("exact inference: setProbabilities() called before prepare()");
+  for (const auto& u : updates) {
+    if (u.fact < 0 || static_cast<size_t>(u.fact) >= program_.facts.size())
+      throw ModelError("exact inference: no fact " + std::to_string(u.fact) + " (the program has " +
+                       std::to_string(program_.facts.size()) + ")");
+    if (!(u.probability >= 0.0 && u.probability <= 1.0))
+      throw ModelError("exact inference: probability " + std::to_string(u.probability) + " for fact '" +
+                       program_.facts[static_cast<size_t>(u.fact)].name + "' is outside [0, 1]");
+  }
+  // check the groups' sums on the updated values before changing anything
+  std::vector<int> touchedGroups;
+  {
+    std::map<int, double> changed;
+    for (const auto& u : updates) changed[u.fact] = u.probability;
+    for (const auto& [f, p] : changed) {
+      const int g = program_.facts[static_cast<size_t>(f)].group;
+      if (g >= 0) touchedGroups.push_back(g);
+    }
+    std::sort(touchedGroups.begin(), touchedGroups.end());
+    touchedGroups.erase(std::unique(touchedGroups.begin(), touchedGroups.end()), touchedGroups.end());
+    for (int g : touchedGroups) {
+      double sum = 0;
+      for (int m : program_.groups[static_cast<size_t>(g)].facts) {
+        auto c = changed.find(m);
+        sum += c != changed.end() ? c->second : program_.facts[static_cast<size_t>(m)].probability;
+      }
+      if (sum > 1.0 + 1e-9) {
+        std::ostringstream os;
+        os << "exact inference: new probabilities of annotated disjunction '"
+           << program_.groups[static_cast<size_t>(g)].name << "' sum to " << sum << ", above 1";
+        throw ModelError(os.str());
+      }
+    }
+  }
+  for (const auto& u : updates) {
+    program_.facts[static_cast<size_t>(u.fact)].probability = u.probability;
+    if (program_.facts[static_cast<size_t>(u.fact)].group < 0) updateWeights(u.fact);
+  }
+  for (int g : touchedGroups) updateGroupWeights(g);
+}
+
+}  // namespace semap::inference

@@ -1,0 +1,65 @@
+#pragma once
+/// @file The exact inference backend: ground program -> OBDD (bottom-up
+/// apply, static variable order) -> weighted model counting. The circuit is
+/// kept, so new fact probabilities only re-evaluate it.
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "bdd.hpp"
+#include "semap/plugin/inference.hpp"
+#include "variable_order.hpp"
+
+namespace semap::inference {
+
+/// Exact marginals by knowledge compilation into an OBDD.
+class ExactBackend : public InferenceBackend {
+ public:
+  /// What the last prepare() and marginals() built, for benchmarks and logs.
+  struct Stats {
+    size_t variables = 0;      ///< BDD variables (one per fact; a group's facts chained)
+    size_t compiledNodes = 0;  ///< ground nodes compiled
+    size_t bddNodes = 0;       ///< nodes the manager holds
+    size_t circuitNodes = 0;   ///< nodes the last evaluation swept
+    double orderSeconds = 0;
+    double compileSeconds = 0;  ///< last prepare's compilation of queries and program evidence
+  };
+
+  ExactBackend();
+  PluginInfo info() const override;
+  Capabilities capabilities() const override;
+  std::vector<ParamSpec> parameters() const override;
+  void configure(const ParamSet& params) override;
+  void prepare(const logic::GroundProgram& program) override;
+  InferenceResult marginals(const std::vector<logic::EvidenceItem>& evidence, bool useProgramEvidence = true) override;
+  void setProbabilities(const std::vector<logic::ProbabilityUpdate>& updates) override;
+  const Stats& stats() const { return stats_; }
+
+ private:
+  struct EvidenceEntry {
+    Bdd::Ref evidence = Bdd::kTrue;
+    std::vector<Bdd::Ref> conditioned;  ///< query AND evidence, per query
+    std::vector<uint32_t> sweep;
+  };
+
+  void compileNodes(const std::vector<int>& roots);
+  Bdd::Ref literalBdd(logic::Literal l) const;
+  void updateWeights(int fact);
+  void updateGroupWeights(int group);
+  EvidenceEntry& entryFor(const std::vector<logic::Literal>& key);
+  std::string literalName(logic::Literal l) const;
+
+  logic::GroundProgram program_;
+  bool prepared_ = false;
+  std::unique_ptr<Bdd> bdd_;
+  std::vector<uint32_t> factLevel_;     ///< fact -> its (chain) variable's level
+  std::vector<Bdd::Ref> factBdd_;       ///< fact -> its function over the variables
+  std::vector<Bdd::Ref> nodeBdd_;       ///< ground node -> its BDD (kUncompiled until needed)
+  std::vector<double> pTrue_, pFalse_;  ///< per level
+  std::map<std::vector<logic::Literal>, EvidenceEntry> cache_;
+  std::vector<Scaled> pos_, neg_;
+  Stats stats_;
+};
+
+}  // namespace semap::inference

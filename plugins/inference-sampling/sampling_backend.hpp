@@ -1,0 +1,32 @@
+#pragma once
+/// @file The sampling inference backend: Monte Carlo over possible worlds,
+/// 64 worlds per machine word through the ground program, with evidence by
+/// rejection or by clamping the facts it decides (likelihood weighting).
+
+#include <cstdint>
+#include <vector>
+
+#include "semap/plugin/inference.hpp"
+
+namespace semap::inference {
+
+/// Approximate marginals with a standard error, deterministic under a seed.
+class SamplingBackend : public InferenceBackend {
+ public:
+  SamplingBackend();
+  PluginInfo info() const override;
+  Capabilities capabilities() const override;
+  std::vector<ParamSpec> parameters() const override;
+  void configure(const ParamSet& params) override;
+  void prepare(const logic::GroundProgram& program) override;
+  InferenceResult marginals(const std::vector<logic::EvidenceItem>& evidence, bool useProgramEvidence = true) override;
+  void setProbabilities(const std::vector<logic::ProbabilityUpdate>& updates) override;
+  void setSeed(uint64_t seed) override { seed_ = seed; }
+
+ private:
+  logic::GroundProgram program_;
+  bool prepared_ = false;
+  uint64_t seed_ = 0;
+};
+
+}  // namespace semap::inference

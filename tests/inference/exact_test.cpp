@@ -1,0 +1,319 @@
+// The exact backend against hand-computed answers and the brute-force oracle.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "bdd.hpp"
+#include "exact_backend.hpp"
+#include "oracle.hpp"
+#include "semap/core/error.hpp"
+
+using semap::ModelError;
+using semap::inference::Bdd;
+using semap::inference::ExactBackend;
+using semap::logic::EvidenceItem;
+using semap::logic::GroundProgram;
+using semap::logic::Literal;
+using semap::logic::Query;
+
+namespace {
+
+ExactBackend makeExact(const std::string& order = "topdown") {
+  ExactBackend b;
+  semap::ParamSet ps(b.parameters());
+  ps.set("order", order);
+  b.configure(ps);
+  return b;
+}
+
+std::string dump(const GroundProgram& gp) {
+  std::ostringstream os;
+  gp.print(os);
+  return os.str();
+}
+
+}  // namespace
+
+TEST(Bdd, CanonicalAndComplement) {
+  Bdd bdd(3, 1000);
+  const auto a = bdd.variable(0), b = bdd.variable(1), c = bdd.variable(2);
+  const auto f = bdd.disj(bdd.conj(a, b), c);
+  const auto g = bdd.disj(bdd.conj(b, a), c);
+  EXPECT_EQ(f, g);
+  // De Morgan is free: not(a or b) == not a and not b
+  EXPECT_EQ(Bdd::negate(bdd.disj(a, b)), bdd.conj(Bdd::negate(a), Bdd::negate(b)));
+  EXPECT_EQ(bdd.conj(a, Bdd::negate(a)), Bdd::kFalse);
+  EXPECT_EQ(bdd.disj(a, Bdd::negate(a)), Bdd::kTrue);
+  std::vector<double> pt{0.5, 0.25, 0.1}, pf{0.5, 0.75, 0.9};
+  std::vector<semap::inference::Scaled> pos, neg;
+  bdd.evaluate(bdd.sweepOf({f}), pt, pf, pos, neg);
+  const double expect = 1 - (1 - 0.5 * 0.25) * (1 - 0.1);
+  EXPECT_NEAR(Bdd::valueOf(f, pos, neg).value(), expect, 1e-15);
+  EXPECT_NEAR(Bdd::valueOf(Bdd::negate(f), pos, neg).value(), 1 - expect, 1e-15);
+}
+
+TEST(Bdd, NodeLimitIsAModelError) {
+  Bdd bdd(40, 64);
+  std::vector<Bdd::Ref> vars;
+  for (uint32_t i = 0; i < 40; ++i) vars.push_back(bdd.variable(i));
+  EXPECT_THROW(
+      {
+        Bdd::Ref f = Bdd::kFalse;
+        for (uint32_t i = 0; i < 20; ++i) f = bdd.disj(f, bdd.conj(vars[i], vars[39 - i]));
+      },
+      ModelError);
+}
+
+TEST(Bdd, ScaledDoesNotUnderflow) {
+  semap::inference::Scaled x = semap::inference::Scaled::one();
+  for (int i = 0; i < 5000; ++i) x = semap::inference::weightedSum(0.5, x, 0.5, semap::inference::Scaled::zero());
+  EXPECT_FALSE(x.isZero());
+  EXPECT_EQ(x.e, -4999);
+  EXPECT_DOUBLE_EQ(semap::inference::ratio(x, x), 1.0);
+}
+
+TEST(GroundProgram, BuildsSimplifiesAndValidates) {
+  GroundProgram gp;
+  EXPECT_EQ(gp.nodes.size(), 1u);
+  const Literal a = gp.addFact("a", 0.3);
+  const Literal b = gp.addFact("b", 0.6);
+  EXPECT_EQ(gp.addAnd({}), GroundProgram::trueLiteral());
+  EXPECT_EQ(gp.addOr({}), GroundProgram::falseLiteral());
+  EXPECT_EQ(gp.addAnd({a}), a);
+  EXPECT_EQ(gp.addAnd({a, -a}), GroundProgram::falseLiteral());
+  EXPECT_EQ(gp.addOr({a, -a}), GroundProgram::trueLiteral());
+  EXPECT_EQ(gp.addAnd({a, GroundProgram::trueLiteral()}), a);
+  const Literal ab = gp.addAnd({a, b, a}, "ab");
+  EXPECT_EQ(gp.nodes[static_cast<size_t>(semap::logic::nodeOf(ab))].children.size(), 2u);
+  const int g = gp.addGroup("ad");
+  gp.addFact("x", 0.5, g);
+  gp.addFact("y", 0.5, g);
+  EXPECT_EQ(gp.factLiteral(1), b);
+  EXPECT_NO_THROW(gp.validate());
+  EXPECT_NE(dump(gp).find("and(1, 2) ab"), std::string::npos) << dump(gp);
+  EXPECT_THROW(gp.addAnd({99}), ModelError);
+  EXPECT_THROW(gp.addFact("z", 1.5), ModelError);
+  gp.facts[3].probability = 0.6;  // group now sums to 1.1
+  EXPECT_THROW(gp.validate(), ModelError);
+}
+
+TEST(Exact, IndependentFactsAndNegation) {
+  GroundProgram gp;
+  const Literal a = gp.addFact("a", 0.3);
+  const Literal b = gp.addFact("b", 0.6);
+  const Literal orab = gp.addOr({a, b}, "or");
+  const Literal andNot = gp.addAnd({a, -b}, "andnot");
+  gp.queries = {Query{"or", orab}, Query{"andnot", andNot}, Query{"false", GroundProgram::falseLiteral()},
+                Query{"true", GroundProgram::trueLiteral()}};
+  auto ex = makeExact();
+  ex.prepare(gp);
+  auto r = ex.marginals({});
+  ASSERT_EQ(r.marginals.size(), 4u);
+  EXPECT_NEAR(r.marginals[0].probability, 1 - 0.7 * 0.4, 1e-15);
+  EXPECT_NEAR(r.marginals[1].probability, 0.3 * 0.4, 1e-15);
+  EXPECT_EQ(r.marginals[2].probability, 0.0);
+  EXPECT_EQ(r.marginals[3].probability, 1.0);
+  // evidence b = false
+  r = ex.marginals({EvidenceItem{b, false}});
+  EXPECT_NEAR(r.evidenceProbability, 0.4, 1e-15);
+  EXPECT_NEAR(r.marginals[0].probability, 0.3, 1e-15);
+  EXPECT_NEAR(r.marginals[1].probability, 0.3, 1e-15);
+}
+
+TEST(Exact, AnnotatedDisjunctionIsMutuallyExclusive) {
+  GroundProgram gp;
+  const int g = gp.addGroup("0.2::x; 0.5::y");
+  const Literal x = gp.addFact("x", 0.2, g);
+  const Literal y = gp.addFact("y", 0.5, g);
+  gp.queries = {Query{"x", x}, Query{"y", y}, Query{"both", gp.addAnd({x, y})}, Query{"either", gp.addOr({x, y})}};
+  auto ex = makeExact();
+  ex.prepare(gp);
+  auto r = ex.marginals({});
+  EXPECT_NEAR(r.marginals[0].probability, 0.2, 1e-15);
+  EXPECT_NEAR(r.marginals[1].probability, 0.5, 1e-15);
+  EXPECT_NEAR(r.marginals[2].probability, 0.0, 1e-15);
+  EXPECT_NEAR(r.marginals[3].probability, 0.7, 1e-15);
+  // evidence "not x": y has 0.5 / 0.8
+  r = ex.marginals({EvidenceItem{x, false}});
+  EXPECT_NEAR(r.marginals[1].probability, 0.5 / 0.8, 1e-15);
+  ex.setProbabilities({{0, 0.5}});
+  r = ex.marginals({});
+  EXPECT_NEAR(r.marginals[3].probability, 1.0, 1e-15);
+  EXPECT_THROW(ex.setProbabilities({{0, 0.6}}), ModelError);  // would sum to 1.1
+  EXPECT_NEAR(ex.marginals({}).marginals[0].probability, 0.5, 1e-15);  // unchanged by the refused update
+}
+
+TEST(Exact, ZeroProbabilityEvidenceIsAModelError) {
+  GroundProgram gp;
+  const Literal a = gp.addFact("a", 0.0);
+  const Literal b = gp.addFact("b", 0.5);
+  gp.queries = {Query{"b", b}};
+  auto ex = makeExact();
+  ex.prepare(gp);
+  EXPECT_THROW(ex.marginals({EvidenceItem{a, true}}), ModelError);
+  EXPECT_THROW(ex.marginals({EvidenceItem{b, true}, EvidenceItem{b, false}}), ModelError);
+  EXPECT_THROW(ex.marginals({EvidenceItem{GroundProgram::trueLiteral(), false}}), ModelError);
+  EXPECT_NEAR(ex.marginals({EvidenceItem{a, false}}).marginals[0].probability, 0.5, 1e-15);
+}
+
+TEST(Exact, ProgramEvidenceIsTheDefault) {
+  GroundProgram gp;
+  const Literal a = gp.addFact("a", 0.5);
+  const Literal b = gp.addFact("b", 0.5);
+  gp.queries = {Query{"a", a}};
+  gp.evidence = {EvidenceItem{gp.addOr({a, b}), true}};
+  auto ex = makeExact();
+  ex.prepare(gp);
+  EXPECT_NEAR(ex.marginals({}).marginals[0].probability, 2.0 / 3.0, 1e-15);
+  EXPECT_NEAR(ex.marginals({}, false).marginals[0].probability, 0.5, 1e-15);
+  EXPECT_NEAR(ex.marginals({EvidenceItem{b, true}}).marginals[0].probability, 0.5, 1e-15);
+}
+
+// A two-state HMM over T steps (ProbLog's weather example) against the
+// forward algorithm: P(e) is far below the double range at T = 2000.
+TEST(Exact, LongHmmChainDoesNotUnderflow) {
+  const int T = 2000;
+  GroundProgram gp;
+  std::vector<Literal> sun(T + 1), rain(T + 1), umbrella(T + 1);
+  std::vector<bool> obs(T + 1);
+  semap::Rng rng(7);
+  for (int t = 1; t <= T; ++t) obs[static_cast<size_t>(t)] = (rng() % 3) == 0;
+  {
+    const int g = gp.addGroup("w0");
+    sun[0] = gp.addFact("sun0", 0.5, g);
+    rain[0] = gp.addFact("rain0", 0.5, g);
+  }
+  for (int t = 1; t <= T; ++t) {
+    const int gs = gp.addGroup("from sun");
+    const Literal ss = gp.addFact("ss", 0.6, gs), sr = gp.addFact("sr", 0.4, gs);
+    const int gr = gp.addGroup("from rain");
+    const Literal rs = gp.addFact("rs", 0.2, gr), rr = gp.addFact("rr", 0.8, gr);
+    const auto tp = static_cast<size_t>(t - 1), tt = static_cast<size_t>(t);
+    sun[tt] = gp.addOr({gp.addAnd({sun[tp], ss}), gp.addAnd({rain[tp], rs})}, "sun");
+    rain[tt] = gp.addOr({gp.addAnd({sun[tp], sr}), gp.addAnd({rain[tp], rr})}, "rain");
+    const Literal ur = gp.addFact("ur", 0.9), us = gp.addFact("us", 0.2);
+    umbrella[tt] = gp.addOr({gp.addAnd({rain[tt], ur}), gp.addAnd({sun[tt], us})}, "umbrella");
+    gp.evidence.push_back(EvidenceItem{umbrella[tt], obs[tt]});
+  }
+  gp.queries = {Query{"sun(T)", sun[T]}};
+  auto ex = makeExact();
+  ex.prepare(gp);
+  const auto r = ex.marginals({});
+  // forward algorithm, normalised each step, log P(e) accumulated
+  double fs = 0.5, fr = 0.5, logPe = 0;
+  for (int t = 1; t <= T; ++t) {
+    double ns = fs * 0.6 + fr * 0.2, nr = fs * 0.4 + fr * 0.8;
+    const bool u = obs[static_cast<size_t>(t)];
+    ns *= u ? 0.2 : 0.8;
+    nr *= u ? 0.9 : 0.1;
+    const double z = ns + nr;
+    logPe += std::log(z);
+    fs = ns / z;
+    fr = nr / z;
+  }
+  EXPECT_NEAR(r.marginals[0].probability, fs, 1e-9);
+  EXPECT_LT(logPe, -800);  // P(e) underflows a double: the scaled evaluation must not
+  EXPECT_EQ(r.evidenceProbability, 0.0);
+  EXPECT_LT(ex.stats().circuitNodes, 40u * T);  // linear in T with the structural order
+}
+
+// Hundreds of random programs: the exact backend (each variable order)
+// agrees with possible-world enumeration to 1e-9.
+TEST(Exact, AgreesWithEnumerationOnRandomPrograms) {
+  const uint64_t root = 20261214;
+  int checked = 0, zeroEvidence = 0;
+  for (uint64_t i = 0; i < 400; ++i) {
+    semap::Rng rng = semap::Seeder(root).stream("random-program", i);
+    const GroundProgram gp = semap::testing::randomProgram(rng);
+    const auto oracle = semap::testing::enumerateWorlds(gp, gp.evidence);
+    for (const char* order : {"topdown", "force", "dfs", "index"}) {
+      SCOPED_TRACE("seed " + std::to_string(root) + " program " + std::to_string(i) + " order " + order + "\n" +
+                   dump(gp));
+      auto ex = makeExact(order);
+      ex.prepare(gp);
+      if (oracle.evidence == 0) {
+        EXPECT_THROW(ex.marginals({}), ModelError);
+        ++zeroEvidence;
+        continue;
+      }
+      const auto r = ex.marginals({});
+      EXPECT_NEAR(r.evidenceProbability, oracle.evidence, 1e-12);
+      for (size_t q = 0; q < gp.queries.size(); ++q) {
+        EXPECT_NEAR(r.marginals[q].probability, oracle.conditional(q), 1e-9) << "query " << q;
+        EXPECT_EQ(r.marginals[q].standardError, 0.0);
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 1100);
+  EXPECT_GT(zeroEvidence, 0);  // the generator does produce impossible evidence
+}
+
+// Changing probabilities without re-preparing equals re-preparing (and the oracle).
+TEST(Exact, SetProbabilitiesEqualsRepreparing) {
+  const uint64_t root = 77;
+  for (uint64_t i = 0; i < 150; ++i) {
+    semap::Rng rng = semap::Seeder(root).stream("random-program", i);
+    GroundProgram gp = semap::testing::randomProgram(rng);
+    auto kept = makeExact();
+    kept.prepare(gp);
+    for (int round = 0; round < 3; ++round) {
+      // new probabilities: independent facts anywhere in [0,1], groups rescaled to stay <= 1
+      std::vector<semap::logic::ProbabilityUpdate> updates;
+      for (size_t f = 0; f < gp.facts.size(); ++f)
+        if (gp.facts[f].group < 0 && rng() % 2) updates.push_back({static_cast<int>(f), (rng() % 1000) / 999.0});
+      for (const auto& grp : gp.groups) {
+        double left = (rng() % 2) ? 1.0 : (rng() % 1000) / 1000.0;
+        for (int m : grp.facts) {
+          const double p = left * ((rng() % 1000) / 1000.0);
+          updates.push_back({m, p});
+          left -= p;
+        }
+      }
+      kept.setProbabilities(updates);
+      for (const auto& u : updates) gp.facts[static_cast<size_t>(u.fact)].probability = u.probability;
+      const auto oracle = semap::testing::enumerateWorlds(gp, gp.evidence);
+      auto fresh = makeExact();
+      fresh.prepare(gp);
+      SCOPED_TRACE("seed " + std::to_string(root) + " program " + std::to_string(i) + " round " +
+                   std::to_string(round) + "\n" + dump(gp));
+      if (oracle.evidence == 0) {
+        EXPECT_THROW(kept.marginals({}), ModelError);
+        EXPECT_THROW(fresh.marginals({}), ModelError);
+        continue;
+      }
+      const auto a = kept.marginals({});
+      const auto b = fresh.marginals({});
+      for (size_t q = 0; q < gp.queries.size(); ++q) {
+        EXPECT_NEAR(a.marginals[q].probability, b.marginals[q].probability, 1e-12);
+        EXPECT_NEAR(a.marginals[q].probability, oracle.conditional(q), 1e-9);
+      }
+    }
+  }
+}
+
+// Evidence passed at marginals() time, many different sets (the cache
+// evicts and compacts the BDD past 64 sets) still agree with the oracle.
+TEST(Exact, ManyEvidenceSetsThroughTheCache) {
+  semap::Rng rng = semap::Seeder(5).stream("evidence-sets");
+  GroundProgram gp = semap::testing::randomProgram(rng, 7, 2, 24);
+  auto ex = makeExact();
+  ex.prepare(gp);
+  int compared = 0;
+  for (int k = 0; k < 300; ++k) {
+    std::vector<EvidenceItem> ev;
+    const int n = 1 + static_cast<int>(rng() % 3);
+    for (int j = 0; j < n; ++j)
+      ev.push_back(EvidenceItem{semap::logic::positive(1 + static_cast<int>(rng() % (gp.nodes.size() - 1))), rng() % 2 == 0});
+    const auto oracle = semap::testing::enumerateWorlds(gp, ev);
+    if (oracle.evidence == 0) {
+      EXPECT_THROW(ex.marginals(ev), ModelError);
+      continue;
+    }
+    const auto r = ex.marginals(ev);
+    for (size_t q = 0; q < gp.queries.size(); ++q) EXPECT_NEAR(r.marginals[q].probability, oracle.conditional(q), 1e-9);
+    ++compared;
+  }
+  EXPECT_GT(compared, 50);
+}
