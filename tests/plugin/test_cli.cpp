@@ -1,0 +1,109 @@
+// The `semap` program's foundation commands, end to end: plugins listing,
+// --version, config checking, exit codes.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include "fixture_folder.hpp"
+#include "semap/core/version.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+namespace {
+
+struct CliRun {
+  int rc = -1;
+  std::string out;  // stdout and stderr together
+};
+
+CliRun semapCli(const std::string& args, const std::string& pluginPath) {
+  std::string cmd = "SEMAP_PLUGIN_PATH='" + pluginPath + "' '" SEMAP_CLI "' " + args + " 2>&1";
+  CliRun r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  int status = ::pclose(pipe);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+}  // namespace
+
+TEST(Cli, Version) {
+  CliRun r = semapCli("--version", "");
+  EXPECT_EQ(r.rc, 0);
+  EXPECT_THAT(r.out, HasSubstr("semap " SEMAP_VERSION_STRING));
+}
+
+TEST(Cli, PluginsListsParametersAndChecksLoading) {
+  semap::test::PluginFolder folder;
+  CliRun r = semapCli("plugins --category solver --check", folder.dir.string());
+  EXPECT_EQ(r.rc, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("solver fixture 1.0  a solver fixture for the loader tests"));
+  EXPECT_THAT(r.out, HasSubstr("load check:   ok (loaded)"));
+  EXPECT_THAT(r.out, HasSubstr("capabilities: anytime, deterministic"));
+  EXPECT_THAT(r.out, HasSubstr("answer   int     default 42"));
+  EXPECT_THAT(r.out, HasSubstr("[0, 100]"));
+  EXPECT_THAT(r.out, HasSubstr("an integer parameter"));
+
+  CliRun json = semapCli("plugins --json --category solver", folder.dir.string());
+  EXPECT_EQ(json.rc, 0);
+  EXPECT_THAT(json.out, HasSubstr("\"name\": \"fixture\""));
+  EXPECT_THAT(json.out, HasSubstr("\"default\": 42"));
+
+  CliRun none = semapCli("plugins --category partitioner", folder.dir.string());
+  EXPECT_EQ(none.rc, 0);
+  EXPECT_THAT(none.out, Not(HasSubstr("fixture")));
+}
+
+TEST(Cli, PluginsCheckReportsARefusedPluginWithExitCode3) {
+  semap::test::PluginFolder folder;
+  // a library whose manifest looks fine but that the loader refuses
+  std::filesystem::copy_file(semap::test::fixture("other-kernel"), folder.dir / "libsemap-stale.so");
+  std::ifstream in(folder.dir / "libsemap-fixture.json");
+  std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  json.replace(json.find("libsemap-fixture.so"), std::string("libsemap-fixture.so").size(), "libsemap-stale.so");
+  json.replace(json.find("\"name\": \"fixture\""), std::string("\"name\": \"fixture\"").size(), "\"name\": \"stale\"");
+  std::ofstream(folder.dir / "libsemap-stale.json") << json;
+  CliRun r = semapCli("plugins --check", folder.dir.string());
+  EXPECT_EQ(r.rc, 3) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("refused: "));
+  EXPECT_THAT(r.out, HasSubstr("built against semap 99.0.0"));
+}
+
+TEST(Cli, BadCategoryAndUsageExitCodes) {
+  CliRun r = semapCli("plugins --category solvr", "");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_THAT(r.out, HasSubstr("did you mean 'solver'?"));
+  EXPECT_EQ(semapCli("--no-such-option plugins", "").rc, 2);
+  EXPECT_EQ(semapCli("", "").rc, 2);
+  CliRun level = semapCli("--log-level loud plugins", "");
+  EXPECT_EQ(level.rc, 1);
+  EXPECT_THAT(level.out, HasSubstr("unknown log level 'loud'"));
+}
+
+TEST(Cli, ConfigChecksAndPrints) {
+  semap::test::PluginFolder folder;
+  std::filesystem::path toml = folder.dir / "run.toml";
+  std::ofstream(toml) << "[solver]\nname = \"fixture\"\nanswer = 5\n[run]\nsteps = 3\n";
+  CliRun ok = semapCli("--config '" + toml.string() + "' --set solver.timeout=2 config", folder.dir.string());
+  EXPECT_EQ(ok.rc, 0) << ok.out;
+  EXPECT_THAT(ok.out, HasSubstr("name = \"fixture\""));
+  EXPECT_THAT(ok.out, HasSubstr("answer = 5"));
+  EXPECT_THAT(ok.out, HasSubstr("timeout = 2.0"));
+  EXPECT_THAT(ok.out, HasSubstr("steps = 3"));
+
+  std::ofstream(toml) << "[solver]\nname = \"fixture\"\nanswr = 5\n";
+  CliRun bad = semapCli("--config '" + toml.string() + "' config", folder.dir.string());
+  EXPECT_EQ(bad.rc, 1);
+  EXPECT_THAT(bad.out, HasSubstr(toml.string() + ":3:1: error: unknown key 'answr'"));
+  EXPECT_THAT(bad.out, HasSubstr("did you mean 'answer'?"));
+}
