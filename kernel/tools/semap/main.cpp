@@ -58,7 +58,11 @@ int main(int argc, char** argv) {
     std::cerr << "semap: error: " << e.what() << "\n";
     return 3;
   } catch (const InputError& e) {
-    std::cerr << e.what() << (std::string(e.what()).back() == '\n' ? "" : "\n");
+    // rendered diagnostics ("file:line:col: error: ...") stand as they are;
+    // a bare sentence gets the program's name
+    const std::string text = e.what();
+    const bool rendered = text.find(": error: ") != std::string::npos;
+    std::cerr << (rendered ? "" : "semap: error: ") << text << (!text.empty() && text.back() == '\n' ? "" : "\n");
     return 1;
   } catch (const Error& e) {
     std::cerr << "semap: error: " << e.what() << "\n";
