@@ -62,6 +62,7 @@ class Loader {
       std::string guess = closestMatch(wanted.filename().string(), siblings);
       if (!guess.empty()) hint = "did you mean '" + (fs::path(imp.path).parent_path() / guess).string() + "'?";
       sink_.error(imp.loc, "cannot find imported file \"" + imp.path + "\"", hint);
+      syntaxErrors_ = true;  // the world is incomplete: skip the whole-house checks
       return;
     }
     std::error_code ec;
@@ -73,6 +74,7 @@ class Loader {
         for (size_t j = i; j < stack_.size(); ++j) chain += fs::path(stack_[j]).filename().string() + " -> ";
         chain += fs::path(key).filename().string();
         sink_.error(imp.loc, "cyclic import of \"" + imp.path + "\"", "the chain is " + chain);
+        syntaxErrors_ = true;
         return;
       }
     if (done_.count(key)) return;  // a diamond: read once
@@ -82,6 +84,7 @@ class Loader {
       source = SourceBuffer::fromFile(found.lexically_normal().string());
     } catch (const Error& e) {
       sink_.error(imp.loc, "cannot read imported file \"" + imp.path + "\"", e.what());
+      syntaxErrors_ = true;
       return;
     }
     load(source, key);

@@ -6,6 +6,7 @@
 #include <antlr4-runtime.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <set>
 
@@ -65,6 +66,8 @@ class CollectingListener : public antlr4::BaseErrorListener {
                     "names are letters, digits and '_'; comments start with '//' or '#'");
       return;
     }
+    // an error at the end of the file after another one is its consequence
+    if (offending && offending->getType() == antlr4::Token::EOF && count > 1) return;
     std::string got = offending ? offending->getText() : "";
     if (offending) loc.length = std::max<int>(1, static_cast<int>(got.size()));
     if (offending && offending->getType() == antlr4::Token::EOF) loc.length = 1;
@@ -95,7 +98,7 @@ class CollectingListener : public antlr4::BaseErrorListener {
     } else {
       message = "unexpected " + quoteToken(got);
     }
-    if (!expected.empty()) {
+    if (!expected.empty() && msg.rfind("missing ", 0) != 0) {
       if (expected.size() <= 6) {
         std::string list;
         for (size_t i = 0; i < expected.size(); ++i)
@@ -110,7 +113,8 @@ class CollectingListener : public antlr4::BaseErrorListener {
     if (offending && offending->getType() == P::ID) {
       std::string guess = closestMatch(got, keywords);
       if (!guess.empty()) hint = "did you mean '" + guess + "'?";
-    } else if (offending && expectsName && !vocabulary.getLiteralName(offending->getType()).empty()) {
+    } else if (offending && expectsName && !got.empty() && std::isalpha(static_cast<unsigned char>(got[0])) &&
+               !vocabulary.getLiteralName(offending->getType()).empty()) {
       hint = quoteToken(got) + " is a keyword and cannot be used as a name";
     }
     sink_.error(loc, message, hint);
