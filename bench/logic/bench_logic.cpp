@@ -1,0 +1,408 @@
+// bench_logic: the probabilistic-logic pipeline on ProbLog2's scalable
+// benchmark programs (read, ground, compile, evaluate, re-evaluate with new
+// probabilities) beside ProbLog2's own times, then generated programs past
+// ProbLog2's reach, the variable orders compared, and the sampler's speed.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "exact_backend.hpp"
+#include "sampling_backend.hpp"
+#include "semap/core/diagnostics.hpp"
+#include "semap/core/error.hpp"
+#include "semap/core/parallel.hpp"
+#include "semap/core/seeder.hpp"
+#include "semap/logic/engine.hpp"
+
+namespace fs = std::filesystem;
+using semap::inference::ExactBackend;
+using semap::inference::SamplingBackend;
+using semap::logic::EvidenceItem;
+using semap::logic::GroundProgram;
+using semap::logic::Literal;
+using semap::logic::Query;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// median wall time of `reps` calls of f (seconds)
+double timeMedian(int reps, const std::function<void()>& f) {
+  std::vector<double> t;
+  for (int i = 0; i < reps; ++i) {
+    const auto t0 = Clock::now();
+    f();
+    t.push_back(since(t0));
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+std::string ms(double seconds) {
+  char buf[32];
+  if (seconds < 0) return "-";
+  if (seconds < 0.01)
+    std::snprintf(buf, sizeof buf, "%.3f", seconds * 1e3);
+  else
+    std::snprintf(buf, sizeof buf, "%.1f", seconds * 1e3);
+  return buf;
+}
+
+// ProbLog2 2.2.10's in-process seconds on these machines
+// (shared/problog/bench/README.md): the faster of its d-DNNF and SDD backends,
+// and which one. A negative time means "over the 60 s limit with both".
+struct Reference {
+  double seconds;
+  const char* backend;
+};
+const std::map<std::string, Reference>& problogTimes() {
+  static const std::map<std::string, Reference> t = {
+      {"grid_5", {0.26, "sdd"}},        {"grid_6", {1.07, "sdd"}},       {"grid_7", {8.3, "sdd"}},
+      {"grid_8", {-60, "both"}},        {"rgraph_12_20", {0.18, "sdd"}}, {"rgraph_15_25", {0.84, "sdd"}},
+      {"rgraph_20_32", {2.6, "sdd"}},   {"smokers_8", {0.14, "sdd"}},    {"smokers_10", {0.71, "sdd"}},
+      {"smokers_15", {1.17, "sdd"}},    {"alarm_200", {0.11, "sdd"}},    {"hmm_10", {0.56, "ddnnf"}},
+      {"hmm_50", {3.2, "ddnnf"}},       {"hmm_100", {11.1, "ddnnf"}},    {"hmm_200", {10.4, "ddnnf+ev.prop."}},
+  };
+  return t;
+}
+
+std::string refText(const std::string& stem) {
+  auto it = problogTimes().find(stem);
+  if (it == problogTimes().end()) return "-";
+  if (it->second.seconds < 0) return ">60000 (" + std::string(it->second.backend) + ")";
+  return ms(it->second.seconds) + " (" + it->second.backend + ")";
+}
+
+std::string ratioText(double ours, const std::string& stem) {
+  auto it = problogTimes().find(stem);
+  if (it == problogTimes().end() || ours <= 0) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, it->second.seconds < 0 ? ">%.0fx" : "%.0fx", std::fabs(it->second.seconds) / ours);
+  return buf;
+}
+
+// expected.tsv: file -> query -> ProbLog2's probability
+std::map<std::string, std::map<std::string, double>> readExpected(const fs::path& file) {
+  std::map<std::string, std::map<std::string, double>> out;
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string f, q, p;
+    if (std::getline(ls, f, '\t') && std::getline(ls, q, '\t') && std::getline(ls, p, '\t')) out[f][q] = std::stod(p);
+  }
+  return out;
+}
+
+ExactBackend makeExact(const std::string& order) {
+  ExactBackend b;
+  semap::ParamSet ps(b.parameters());
+  ps.set("order", order);
+  b.configure(ps);
+  return b;
+}
+
+// New probabilities for every fact (groups rescaled to keep their sums), as
+// the coordinator's belief updates do.
+std::vector<semap::logic::ProbabilityUpdate> perturbed(const GroundProgram& gp, semap::Rng& rng) {
+  std::vector<semap::logic::ProbabilityUpdate> u;
+  std::uniform_real_distribution<double> scale(0.8, 1.0);
+  for (size_t f = 0; f < gp.facts.size(); ++f) u.push_back({static_cast<int>(f), gp.facts[f].probability * scale(rng)});
+  return u;
+}
+
+struct Row {
+  std::string name;
+  size_t facts = 0, nodes = 0;
+  double read = -1, ground = -1, compile = 0, eval = 0, reeval = 0;
+  size_t bddNodes = 0, circuit = 0;
+  double answer = NAN, expected = NAN;
+  std::string error;
+};
+
+// compile + evaluate + re-evaluate with new probabilities
+void runExact(const GroundProgram& gp, Row& row, const std::string& order = "topdown") {
+  row.facts = gp.facts.size();
+  row.nodes = gp.nodes.size();
+  auto ex = makeExact(order);
+  try {
+    const auto t0 = Clock::now();
+    ex.prepare(gp);
+    row.compile = since(t0);
+    semap::InferenceResult r;
+    row.eval = timeMedian(3, [&] { r = ex.marginals({}); });
+    row.answer = r.marginals.empty() ? NAN : r.marginals[0].probability;
+    row.bddNodes = ex.stats().bddNodes;
+    row.circuit = ex.stats().circuitNodes;
+    semap::Rng rng(1);
+    row.reeval = timeMedian(5, [&] {
+      ex.setProbabilities(perturbed(gp, rng));
+      r = ex.marginals({});
+    });
+  } catch (const semap::Error& e) {
+    row.error = e.what();
+  }
+}
+
+void printRows(const std::vector<Row>& rows, bool withProblog) {
+  std::printf("%-14s %6s %7s %9s %9s %10s %10s %9s %10s %10s %11s %-20s %-22s %8s\n", "program", "facts", "nodes",
+              "read ms", "ground ms", "compile ms", "BDD nodes", "eval ms", "re-eval ms", "recomp/re", "P(query)",
+              withProblog ? "ProbLog2 P" : "", withProblog ? "ProbLog2 ms (backend)" : "", withProblog ? "speed-up" : "");
+  for (const Row& r : rows) {
+    if (!r.error.empty()) {
+      std::printf("%-14s %6zu %7zu %9s %9s  error: %s\n", r.name.c_str(), r.facts, r.nodes, ms(r.read).c_str(),
+                  ms(r.ground).c_str(), r.error.c_str());
+      continue;
+    }
+    const double total = std::max(0.0, r.read) + std::max(0.0, r.ground) + r.compile + r.eval;
+    char recomp[32], ans[32], exp[40];
+    std::snprintf(recomp, sizeof recomp, "%.0fx", r.reeval > 0 ? (r.compile + r.eval) / r.reeval : 0.0);
+    std::snprintf(ans, sizeof ans, "%.10f", r.answer);
+    if (std::isnan(r.expected))
+      std::snprintf(exp, sizeof exp, "-");
+    else
+      std::snprintf(exp, sizeof exp, "%.10f%s", r.expected, std::fabs(r.expected - r.answer) <= 1e-6 ? " ok" : " DIFF");
+    std::printf("%-14s %6zu %7zu %9s %9s %10s %10zu %9s %10s %10s %11s %-20s %-22s %8s\n", r.name.c_str(), r.facts,
+                r.nodes, ms(r.read).c_str(), ms(r.ground).c_str(), ms(r.compile).c_str(), r.bddNodes,
+                ms(r.eval).c_str(), ms(r.reeval).c_str(), recomp, ans, withProblog ? exp : "",
+                withProblog ? refText(r.name).c_str() : "", withProblog ? ratioText(total, r.name).c_str() : "");
+  }
+}
+
+// ---- generated ground programs (what grounding ProbLog's programs gives) ----
+
+// path(1, N*N) over the directed N x N grid (edges right and down), grounded
+// as ProbLog does for path(X,Y) :- edge(X,Y). path(X,Y) :- edge(X,Z), path(Z,Y).
+GroundProgram gridProgram(int n, semap::Rng& rng) {
+  GroundProgram gp;
+  const int cells = n * n;
+  std::uniform_real_distribution<double> prob(0.5, 0.9);
+  std::map<std::pair<int, int>, Literal> edge;
+  for (int a = 1; a <= cells; ++a) {
+    const int r = (a - 1) / n, c = (a - 1) % n;
+    if (c + 1 < n) edge[{a, a + 1}] = gp.addFact("edge(" + std::to_string(a) + "," + std::to_string(a + 1) + ")", prob(rng));
+    if (r + 1 < n) edge[{a, a + n}] = gp.addFact("edge(" + std::to_string(a) + "," + std::to_string(a + n) + ")", prob(rng));
+  }
+  std::vector<Literal> path(static_cast<size_t>(cells) + 1, GroundProgram::falseLiteral());
+  for (int a = cells - 1; a >= 1; --a) {
+    std::vector<Literal> alts;
+    for (int z : {a + 1, a + n}) {
+      auto it = edge.find({a, z});
+      if (it == edge.end()) continue;
+      if (z == cells) alts.push_back(it->second);
+      else alts.push_back(gp.addAnd({it->second, path[static_cast<size_t>(z)]}));
+    }
+    path[static_cast<size_t>(a)] = gp.addOr(alts, "path(" + std::to_string(a) + "," + std::to_string(cells) + ")");
+  }
+  gp.queries.push_back(Query{"path(1," + std::to_string(cells) + ")", path[1]});
+  return gp;
+}
+
+// the weather HMM of hmm_T.pl over T steps with random umbrella observations
+GroundProgram hmmProgram(int steps, semap::Rng& rng) {
+  GroundProgram gp;
+  std::vector<Literal> sun(static_cast<size_t>(steps) + 1), rain(static_cast<size_t>(steps) + 1);
+  const int g0 = gp.addGroup("weather(_,0)");
+  sun[0] = gp.addFact("weather(sun,0)", 0.5, g0);
+  rain[0] = gp.addFact("weather(rain,0)", 0.5, g0);
+  for (int t = 1; t <= steps; ++t) {
+    const auto tt = static_cast<size_t>(t), tp = tt - 1;
+    const std::string ts = std::to_string(t);
+    const int gs = gp.addGroup("from sun " + ts);
+    const Literal ss = gp.addFact("choice(sun,sun," + ts + ")", 0.6, gs);
+    const Literal sr = gp.addFact("choice(sun,rain," + ts + ")", 0.4, gs);
+    const int gr = gp.addGroup("from rain " + ts);
+    const Literal rs = gp.addFact("choice(rain,sun," + ts + ")", 0.2, gr);
+    const Literal rr = gp.addFact("choice(rain,rain," + ts + ")", 0.8, gr);
+    sun[tt] = gp.addOr({gp.addAnd({sun[tp], ss}), gp.addAnd({rain[tp], rs})}, "weather(sun," + ts + ")");
+    rain[tt] = gp.addOr({gp.addAnd({sun[tp], sr}), gp.addAnd({rain[tp], rr})}, "weather(rain," + ts + ")");
+    const Literal ur = gp.addFact("u(rain," + ts + ")", 0.9), us = gp.addFact("u(sun," + ts + ")", 0.2);
+    const Literal umbrella = gp.addOr({gp.addAnd({rain[tt], ur}), gp.addAnd({sun[tt], us})}, "umbrella(" + ts + ")");
+    gp.evidence.push_back(EvidenceItem{umbrella, rng() % 3 == 0});
+  }
+  gp.queries.push_back(Query{"weather(sun," + std::to_string(steps) + ")", sun[static_cast<size_t>(steps)]});
+  return gp;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_logic: ProbLog programs through the engine and the exact/sampling backends"};
+  std::string dir = std::string(SEMAP_SHARED_DIR) + "/problog/bench";
+  bool quick = false;
+  int maxGrid = 14, maxHmm = 20000;
+  app.add_option("--dir", dir, "folder of ProbLog2's benchmark programs and expected.tsv");
+  app.add_flag("--quick", quick, "small sizes only");
+  app.add_option("--max-grid", maxGrid, "largest generated grid side");
+  app.add_option("--max-hmm", maxHmm, "longest generated HMM");
+  CLI11_PARSE(app, argc, argv);
+  if (quick) {
+    maxGrid = std::min(maxGrid, 9);
+    maxHmm = std::min(maxHmm, 1000);
+  }
+
+  // ---- 1. ProbLog2's benchmark programs through reader, grounder and exact backend ----
+  std::printf("== ProbLog2's benchmark programs (%s): exact backend (OBDD, topdown order) ==\n", dir.c_str());
+  std::printf("ProbLog2 ms = its in-process time from bench/README.md (faster backend); speed-up = that / our "
+              "read+ground+compile+eval\n");
+  const auto expected = readExpected(fs::path(dir) / "expected.tsv");
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".pl") files.push_back(e.path());
+  auto familyKey = [](const fs::path& p) {
+    // family, then the numbers in the name numerically
+    std::string s = p.stem().string();
+    std::string fam = s.substr(0, s.find('_'));
+    std::vector<int> nums;
+    std::regex num("[0-9]+");
+    for (auto it = std::sregex_iterator(s.begin(), s.end(), num); it != std::sregex_iterator(); ++it)
+      nums.push_back(std::stoi(it->str()));
+    return std::make_pair(fam, nums);
+  };
+  std::sort(files.begin(), files.end(), [&](const fs::path& a, const fs::path& b) { return familyKey(a) < familyKey(b); });
+  std::vector<Row> rows;
+  for (const auto& file : files) {
+    Row row;
+    row.name = file.stem().string();
+    try {
+      semap::logic::Program program;
+      semap::DiagnosticSink sink;
+      auto t0 = Clock::now();
+      const bool ok = program.loadFile(file.string(), sink);
+      row.read = since(t0);
+      if (!ok) {
+        std::ostringstream os;
+        sink.render(os);
+        row.error = "read: " + os.str();
+        rows.push_back(row);
+        continue;
+      }
+      t0 = Clock::now();
+      const GroundProgram gp = program.ground();
+      row.ground = since(t0);
+      runExact(gp, row);
+      auto ef = expected.find(file.filename().string());
+      if (ef != expected.end() && !gp.queries.empty()) {
+        auto eq = ef->second.find(gp.queries[0].name);
+        if (eq != ef->second.end()) row.expected = eq->second;
+      }
+    } catch (const semap::Error& e) {
+      row.error = e.what();
+    }
+    rows.push_back(row);
+  }
+  printRows(rows, true);
+
+  // ---- 2. generated programs past ProbLog2's reach ----
+  std::printf("\n== Generated ground programs (no read/ground): grid reachability and weather HMMs ==\n");
+  std::printf("recomp/re = (compile + eval) / re-eval after changing every fact's probability\n");
+  rows.clear();
+  for (int n = 4; n <= maxGrid; n += (n < 10 ? 1 : 2)) {
+    semap::Rng rng = semap::Seeder(1).stream("grid", static_cast<uint64_t>(n));
+    Row row;
+    row.name = "grid_" + std::to_string(n) + "g";
+    const auto t0 = Clock::now();
+    const GroundProgram gp = gridProgram(n, rng);
+    row.ground = since(t0);
+    runExact(gp, row);
+    rows.push_back(row);
+  }
+  for (int t : {10, 100, 1000, 5000, 20000}) {
+    if (t > maxHmm) break;
+    semap::Rng rng = semap::Seeder(1).stream("hmm", static_cast<uint64_t>(t));
+    Row row;
+    row.name = "hmm_" + std::to_string(t) + "g";
+    const auto t0 = Clock::now();
+    const GroundProgram gp = hmmProgram(t, rng);
+    row.ground = since(t0);
+    runExact(gp, row);
+    rows.push_back(row);
+  }
+  printRows(rows, false);
+
+  // ---- 3. variable orders ----
+  std::printf("\n== Variable orders: compile ms / BDD nodes swept (limit 1M nodes) ==\n");
+  std::printf("%-12s %22s %22s %22s %22s\n", "program", "topdown", "force", "dfs", "index");
+  std::vector<std::pair<std::string, GroundProgram>> orderCases;
+  for (int n : {5, 6, 7, 8, 9}) {
+    if (n > maxGrid) break;
+    semap::Rng rng = semap::Seeder(1).stream("grid", static_cast<uint64_t>(n));
+    orderCases.emplace_back("grid_" + std::to_string(n) + "g", gridProgram(n, rng));
+  }
+  for (int t : {200, 1000}) {
+    semap::Rng rng = semap::Seeder(1).stream("hmm", static_cast<uint64_t>(t));
+    orderCases.emplace_back("hmm_" + std::to_string(t) + "g", hmmProgram(t, rng));
+  }
+  for (const auto& [name, gp] : orderCases) {
+    std::printf("%-12s", name.c_str());
+    for (const char* order : {"topdown", "force", "dfs", "index"}) {
+      Row row;
+      auto ex = makeExact(order);
+      semap::ParamSet ps(ex.parameters());
+      ps.set("order", std::string(order));
+      ps.set("max_nodes", int64_t{1000000});
+      ex.configure(ps);
+      try {
+        const auto t0 = Clock::now();
+        ex.prepare(gp);
+        const double c = since(t0);
+        ex.marginals({});
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%s / %zu", ms(c).c_str(), ex.stats().circuitNodes);
+        std::printf(" %22s", buf);
+      } catch (const semap::Error&) {
+        std::printf(" %22s", "> 1M nodes");
+      }
+    }
+    std::printf("\n");
+  }
+
+  // ---- 4. sampling ----
+  std::printf("\n== Sampling backend: 200000 worlds, %d thread(s) ==\n", semap::parallel::threads());
+  std::printf("%-12s %-11s %10s %12s %12s %12s %10s\n", "program", "method", "ms", "worlds/s", "accepted", "P", "exact P");
+  std::vector<std::pair<std::string, GroundProgram>> sampleCases;
+  {
+    semap::Rng rng = semap::Seeder(1).stream("grid", 8);
+    sampleCases.emplace_back("grid_8g", gridProgram(8, rng));
+    semap::Rng rng2 = semap::Seeder(1).stream("hmm", 10);
+    sampleCases.emplace_back("hmm_10g", hmmProgram(10, rng2));
+  }
+  for (const auto& [name, gp] : sampleCases) {
+    auto ex = makeExact("topdown");
+    ex.prepare(gp);
+    const double exact = ex.marginals({}).marginals[0].probability;
+    for (const char* method : {"likelihood", "rejection"}) {
+      SamplingBackend s;
+      semap::ParamSet ps(s.parameters());
+      ps.set("samples", int64_t{200000});
+      ps.set("method", std::string(method));
+      s.configure(ps);
+      s.setSeed(1);
+      s.prepare(gp);
+      try {
+        semap::InferenceResult r;
+        const double t = timeMedian(3, [&] { r = s.marginals({}); });
+        std::printf("%-12s %-11s %10s %12.3g %12zu %6.4f±%.4f %10.4f\n", name.c_str(), method, ms(t).c_str(),
+                    200000 / t, r.samples, r.marginals[0].probability, r.marginals[0].standardError, exact);
+      } catch (const semap::Error& e) {
+        std::printf("%-12s %-11s %s\n", name.c_str(), method, e.what());
+      }
+    }
+  }
+  return 0;
+}
