@@ -1,0 +1,123 @@
+// POMDPX: round trip of factored models with IR factors, and APPL's files.
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "semap/core/error.hpp"
+#include "semap/pomdp/io.hpp"
+#include "semap/pomdp/pomdpx.hpp"
+
+using namespace semap;
+using namespace semap::pomdp;
+
+namespace {
+
+void expectSameFlat(const Model& a, const Model& b) {
+  ASSERT_EQ(a.numStates(), b.numStates());
+  ASSERT_EQ(a.numActions(), b.numActions());
+  ASSERT_EQ(a.numObservations(), b.numObservations());
+  EXPECT_DOUBLE_EQ(a.discount, b.discount);
+  EXPECT_TRUE(a.initialBelief.isApprox(b.initialBelief, 1e-9));
+  EXPECT_TRUE(a.reward.isApprox(b.reward, 1e-9));
+  for (int k = 0; k < a.numActions(); ++k) {
+    EXPECT_TRUE(Eigen::MatrixXd(a.transition[k]).isApprox(Eigen::MatrixXd(b.transition[k]), 1e-9)) << "T " << k;
+    EXPECT_TRUE(Eigen::MatrixXd(a.observation[k]).isApprox(Eigen::MatrixXd(b.observation[k]), 1e-9)) << "O " << k;
+  }
+  ASSERT_EQ(a.informationRewards.size(), b.informationRewards.size());
+  for (size_t i = 0; i < a.informationRewards.size(); ++i) {
+    EXPECT_EQ(a.informationRewards[i].choiceNames, b.informationRewards[i].choiceNames);
+    for (size_t c = 0; c < a.informationRewards[i].rewards.size(); ++c)
+      EXPECT_EQ(a.informationRewards[i].rewards[c], b.informationRewards[i].rewards[c]);
+  }
+}
+
+FactoredModel room() {
+  // a robot at one of two places looks for a cup whose class is unknown
+  FactoredModel m;
+  m.name = "room";
+  m.discount = 0.9;
+  int place = m.addStateFactor("robot_at", {"door", "table"});
+  int cup = m.addStateFactor("cup", {"coke", "pepsi", "none"});
+  int seen = m.addObservationFactor("seen", {"coke", "pepsi", "nothing"});
+  int go = m.addAction("go_table");
+  int look = m.addAction("look");
+  m.transition(go, place) = ConditionalTable::constant({0.1, 0.9});
+  m.transition(look, place) = ConditionalTable::identity(place, 2);
+  for (int a : {go, look}) m.transition(a, cup) = ConditionalTable::identity(cup, 3);
+  m.observationTable(go, seen) = ConditionalTable::constant({0, 0, 1});
+  // at the table: 0.8 right, else nothing; at the door: nothing
+  m.observationTable(look, seen) = ConditionalTable{
+      {place, cup}, {0, 0, 1, 0, 0, 1, 0, 0, 1, 0.8, 0.1, 0.1, 0.1, 0.8, 0.1, 0, 0, 1}};
+  m.rewards.push_back({go, {}, {-2}});
+  m.rewards.push_back({look, {place}, {-0.5, -1}});
+  m.informationRewards.push_back(InformationRewardSpec::commit(m, "commit_cup", cup, 1, 9));
+  m.initialBelief[place] = {1, 0};
+  m.initialBelief[cup] = {0.3, 0.3, 0.4};
+  return m;
+}
+
+}  // namespace
+
+TEST(Pomdpx, FactoredModelWithIrRoundTrips) {
+  FactoredModel m = room();
+  std::ostringstream ss;
+  writePomdpx(m, ss);
+  const std::string text = ss.str();
+  EXPECT_NE(text.find("<ActionVar vname=\"commit_cup\"><ValueEnum>coke pepsi none null</ValueEnum>"), std::string::npos);
+  FactoredModel back = parsePomdpx(text, "room.pomdpx");
+  EXPECT_EQ(back.name, "room");
+  ASSERT_EQ(back.stateFactors.size(), 2u);
+  EXPECT_EQ(back.stateFactors[1].name, "cup");
+  EXPECT_EQ(back.stateFactors[1].values, m.stateFactors[1].values);
+  EXPECT_EQ(back.actionNames, m.actionNames);
+  ASSERT_EQ(back.informationRewards.size(), 1u);
+  EXPECT_EQ(back.informationRewards[0].stateFactor, 1);
+  expectSameFlat(toFlat(m), toFlat(back));
+  std::ostringstream again;
+  writePomdpx(back, again);
+  EXPECT_EQ(toFlat(parsePomdpx(again.str(), "x")).reward, toFlat(m).reward);
+}
+
+TEST(Pomdpx, ApplTigerMatchesTheCassandraFile) {
+  FactoredModel fm = readPomdpxFile(std::string(SEMAP_SHARED_DIR) + "/benchmarks/pomdp/pomdpx/Tiger.pomdpx");
+  EXPECT_EQ(fm.name, "Tiger");
+  EXPECT_EQ(fm.stateFactors[0].name, "state");
+  Model a = toFlat(fm);
+  Model b = readPomdpFile(std::string(SEMAP_SHARED_DIR) + "/benchmarks/pomdp/tiger.95.POMDP");
+  expectSameFlat(a, b);
+}
+
+TEST(Pomdpx, ApplHallwayMatchesTheCassandraFile) {
+  FactoredModel fm = readPomdpxFile(std::string(SEMAP_SHARED_DIR) + "/benchmarks/pomdp/pomdpx/Hallway.pomdpx");
+  Model a = toFlat(fm);
+  Model b = readPomdpFile(std::string(SEMAP_SHARED_DIR) + "/benchmarks/pomdp/hallway.POMDP");
+  ASSERT_EQ(a.numStates(), 60);
+  EXPECT_EQ(a.numObservations(), 21);
+  EXPECT_TRUE(a.initialBelief.isApprox(b.initialBelief, 1e-6));
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_TRUE(Eigen::MatrixXd(a.transition[k]).isApprox(Eigen::MatrixXd(b.transition[k]), 1e-4)) << k;
+    EXPECT_TRUE(Eigen::MatrixXd(a.observation[k]).isApprox(Eigen::MatrixXd(b.observation[k]), 1e-4)) << k;
+  }
+  EXPECT_TRUE(a.reward.isApprox(b.reward, 1e-4));
+}
+
+TEST(Pomdpx, ErrorsNameTheLine) {
+  const std::string text = R"(<pomdpx><Discount>0.9</Discount>
+<Variable><StateVar vnamePrev="x_0" vnameCurr="x_1"><ValueEnum>a b</ValueEnum></StateVar>
+<ObsVar vname="o"><ValueEnum>u v</ValueEnum></ObsVar>
+<ActionVar vname="act"><ValueEnum>go</ValueEnum></ActionVar><RewardVar vname="r"/></Variable>
+<InitialStateBelief><CondProb><Var>x_0</Var><Parent>null</Parent><Parameter><Entry><Instance>-</Instance><ProbTable>0.5 0.5</ProbTable></Entry></Parameter></CondProb></InitialStateBelief>
+<StateTransitionFunction><CondProb><Var>x_1</Var><Parent>act y_0</Parent>
+<Parameter/></CondProb></StateTransitionFunction></pomdpx>
+)";
+  try {
+    parsePomdpx(text, "bad.pomdpx");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("bad.pomdpx:6:", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unknown variable 'y_0'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parsePomdpx("<pomdpx><Discount>2</Discount></pomdpx>", "d"), InputError);
+  EXPECT_THROW(parsePomdpx("<pomdpx>", "d"), InputError);
+}
