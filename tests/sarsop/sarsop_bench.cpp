@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
         std::printf("%11.6g %11.6g %7.2f\n", ref->second.lower, ref->second.upper, ref->second.seconds);
       else
         std::printf("\n");
+      if (trace) std::printf("  %s\n", r.message.c_str());
       std::fflush(stdout);
     } catch (const std::exception& e) {
       std::printf("%-16s error: %s\n", stem(file).c_str(), e.what());

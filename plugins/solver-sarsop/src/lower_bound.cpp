@@ -39,10 +39,27 @@ double LowerBound::evaluate(const SparseBelief& b, LowerCache& cache) const {
   const size_t from = cache.checked, count = n - from;
   std::vector<double>& acc = scratch();
   acc.assign(count, 0.0);
-  double* out = acc.data();
-  for (size_t k = 0; k < b.index.size(); ++k) {
-    const double m = b.mass[k];
-    const double* r = data_.data() + static_cast<size_t>(b.index[k]) * capacity_ + from;
+  double* __restrict out = acc.data();
+  const double* base = data_.data() + from;
+  const size_t support = b.index.size();
+  const int* index = b.index.data();
+  const double* mass = b.mass.data();
+  // four states of the support per pass over the accumulator: the loop is
+  // bound by loads and stores of `out`, not by arithmetic
+  size_t k = 0;
+  for (; k + 4 <= support; k += 4) {
+    const double m0 = mass[k], m1 = mass[k + 1], m2 = mass[k + 2], m3 = mass[k + 3];
+    const double* __restrict r0 = base + static_cast<size_t>(index[k]) * capacity_;
+    const double* __restrict r1 = base + static_cast<size_t>(index[k + 1]) * capacity_;
+    const double* __restrict r2 = base + static_cast<size_t>(index[k + 2]) * capacity_;
+    const double* __restrict r3 = base + static_cast<size_t>(index[k + 3]) * capacity_;
+#pragma GCC ivdep
+    for (size_t j = 0; j < count; ++j) out[j] += m0 * r0[j] + m1 * r1[j] + m2 * r2[j] + m3 * r3[j];
+  }
+  for (; k < support; ++k) {
+    const double m = mass[k];
+    const double* __restrict r = base + static_cast<size_t>(index[k]) * capacity_;
+#pragma GCC ivdep
     for (size_t j = 0; j < count; ++j) out[j] += m * r[j];
   }
   for (size_t j = 0; j < count; ++j) {

@@ -3,13 +3,15 @@
 // pruned to the vectors that matter on the part of the tree an optimal policy
 // can still reach:
 //  - the vector best at some reachable belief is kept (the bound there, and at
-//    the root, never drops);
+//    the root, never drops); only sampled beliefs are re-read for this, leaves
+//    keep the vector they last found best;
 //  - a vector best nowhere is kept only if it may win within the
 //    delta-neighbourhood (L1) of the belief it was backed up at: for
 //    b' = b + d, |d|_1 <= delta, (alpha - alpha*).b' <= (alpha - alpha*).b +
 //    delta/2 (max(alpha - alpha*) - min(alpha - alpha*)), so a vector whose
 //    loss at b exceeds that cannot win anywhere in the neighbourhood;
-//  - among the kept, vectors pointwise dominated by another go.
+//  - among the kept, vectors pointwise dominated by another go (when the
+//    check fits a budget of comparisons: on large models it rarely pays).
 // Pruning runs only when |Gamma| grew by options.pruneGrowth since the last.
 
 #include <algorithm>
@@ -20,7 +22,12 @@
 
 namespace semap::sarsop {
 
-void SarsopEngine::prune() {
+namespace {
+// Most state-by-vector comparisons one prune spends on pointwise dominance.
+constexpr double kPointwiseBudget = 2e7;
+}  // namespace
+
+void SarsopEngine::prune(const pomdp::Stopwatch& clock, double timeLimit) {
   ++stats_.prunes;
   const size_t n = lower_.size();
   // the beliefs reachable through branches that are not pruned
@@ -43,7 +50,21 @@ void SarsopEngine::prune() {
     }
   }
 
-  // every reachable belief's best vector, brought up to date (independent per belief)
+  // the sampled (expanded) reachable beliefs are brought up to date; the far
+  // more numerous leaves keep the vector they last found best (read again at
+  // their parent's next backup), which keeps a prune's cost to a pass over the
+  // sampled beliefs while the leaves' values, which backups read, stay put
+  std::vector<char> keep(n, 0);
+  std::vector<int> sampled;
+  for (int i : order) {
+    const BeliefNode& node = tree_.node(i);
+    if (node.expanded())
+      sampled.push_back(i);
+    else if (node.lower.checked > 0)
+      keep[node.lower.best] = 1;
+  }
+  order.swap(sampled);
+  // every such belief's best vector, brought up to date (independent per belief)
   auto refresh = [&](size_t k) {
     BeliefNode& node = tree_.node(order[k]);
     lower_.evaluate(node.belief, node.lower);
@@ -55,52 +76,77 @@ void SarsopEngine::prune() {
     parallel::forEach(0, order.size(), refresh);
   else
     for (size_t k = 0; k < order.size(); ++k) refresh(k);
-  std::vector<char> keep(n, 0);
   for (int i : order) {
     BeliefNode& node = tree_.node(i);
     bins_.update(node, node.lower.value);
     keep[node.lower.best] = 1;
   }
 
-  // delta-neighbourhood test at each vector's own belief
+  // delta-neighbourhood test at each vector's own belief; states outer so the
+  // store is read row by row
   const int S = lower_.numStates();
   const double delta = options_.delta;
   if (delta > 0) {
+    std::vector<uint32_t> candidate, star;
+    std::vector<double> loss, hi, lo;
     for (uint32_t j = 0; j < n; ++j) {
       if (keep[j]) continue;
       const int w = lower_.witness(j);
       if (w < 0 || !reachable[static_cast<size_t>(w)]) continue;
       const BeliefNode& node = tree_.node(w);
-      const uint32_t star = node.lower.best;
-      const double loss = node.lower.value - lower_.dot(j, node.belief);
-      double hi = -std::numeric_limits<double>::infinity(), lo = std::numeric_limits<double>::infinity();
-      for (int s = 0; s < S; ++s) {
-        const double d = lower_.at(s, j) - lower_.at(s, star);
-        hi = std::max(hi, d);
-        lo = std::min(lo, d);
-      }
-      if (loss <= 0.5 * delta * (hi - lo)) keep[j] = 1;
+      candidate.push_back(j);
+      star.push_back(node.lower.best);
+      loss.push_back(node.lower.value - lower_.dot(j, node.belief));
     }
+    hi.assign(candidate.size(), -std::numeric_limits<double>::infinity());
+    lo.assign(candidate.size(), std::numeric_limits<double>::infinity());
+    for (int s = 0; s < S; ++s) {
+      const double* row = lower_.row(s);
+      for (size_t c = 0; c < candidate.size(); ++c) {
+        const double d = row[candidate[c]] - row[star[c]];
+        hi[c] = std::max(hi[c], d);
+        lo[c] = std::min(lo[c], d);
+      }
+    }
+    for (size_t c = 0; c < candidate.size(); ++c)
+      if (loss[c] <= 0.5 * delta * (hi[c] - lo[c])) keep[candidate[c]] = 1;
   }
 
   // pointwise dominance of the kept vectors, each new one against all others
+  // at once: per state one contiguous pass over the row, flags for "a <= b
+  // so far" and "b <= a so far", stopping when every flag has fallen
   std::vector<uint32_t> kept;
   for (uint32_t j = 0; j < n; ++j)
     if (keep[j]) kept.push_back(j);
-  auto dominatedBy = [&](uint32_t a, uint32_t b) {  // alpha_a <= alpha_b everywhere
-    for (int s = 0; s < S; ++s)
-      if (lower_.at(s, a) > lower_.at(s, b) + 1e-12) return false;
-    return true;
-  };
-  for (uint32_t a : kept) {
+  std::vector<char> below(kept.size()), above(kept.size());
+  // on large models whose vectors agree on many states the pass rarely stops
+  // early and costs more than the few vectors it removes: skip it beyond a budget
+  const double newVectors = static_cast<double>(n - std::min(n, sizeAtLastPrune_));
+  const bool affordable = newVectors * static_cast<double>(kept.size()) * S <= kPointwiseBudget;
+  for (uint32_t a : affordable ? kept : std::vector<uint32_t>{}) {
+    if (clock.seconds() >= timeLimit) break;  // a partial check is still a valid prune
     if (a < sizeAtLastPrune_ || !keep[a]) continue;
-    for (uint32_t b : kept) {
-      if (a == b || !keep[b]) continue;
-      if (dominatedBy(a, b)) {
-        keep[a] = 0;
+    for (size_t c = 0; c < kept.size(); ++c) below[c] = above[c] = static_cast<char>(kept[c] != a && keep[kept[c]]);
+    for (int s = 0; s < S; ++s) {
+      const double* row = lower_.row(s);
+      const double va = row[a];
+      char any = 0;
+      for (size_t c = 0; c < kept.size(); ++c) {
+        const double vb = row[kept[c]];
+        below[c] &= static_cast<char>(va <= vb + 1e-12);  // alpha_a <= alpha_b so far
+        above[c] &= static_cast<char>(vb <= va + 1e-12);  // alpha_b <= alpha_a so far
+        any |= below[c] | above[c];
+      }
+      if (!any) break;
+    }
+    for (size_t c = 0; c < kept.size(); ++c) {
+      const uint32_t b = kept[c];
+      if (b == a || !keep[b]) continue;
+      if (below[c]) {
+        keep[a] = 0;  // dominated (or equal): b stays
         break;
       }
-      if (dominatedBy(b, a)) keep[b] = 0;
+      if (above[c]) keep[b] = 0;
     }
   }
   // a reachable belief's best vector goes only for one at least as good everywhere

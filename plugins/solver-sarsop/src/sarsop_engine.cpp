@@ -12,6 +12,8 @@ namespace semap::sarsop {
 namespace {
 // Work (roughly, multiply-adds) below which a parallel loop costs more than it saves.
 constexpr size_t kParallelWork = 20000;
+// Fewest new vectors that justify a prune (its cost is a pass over the tree).
+constexpr double kMinPruneGrowth = 32;
 }  // namespace
 
 SarsopEngine::SarsopEngine(const pomdp::Model& model, SarsopOptions options)
@@ -214,6 +216,7 @@ SolveResult SarsopEngine::solve(const pomdp::Vector& initialBelief, const pomdp:
   const double timeLimit = termination.timeLimitSeconds;
   SolveResult result;
   initialise(initialBelief, timeLimit);
+  stats_.setupSeconds = clock.seconds();
 
   double lastReport = -1e300;
   auto report = [&](bool force) {
@@ -250,13 +253,20 @@ SolveResult SarsopEngine::solve(const pomdp::Vector& initialBelief, const pomdp:
       result.status = pomdp::SolveStatus::IterationLimit;
       break;
     }
+    const double before = clock.seconds();
     trial(clock, timeLimit);
-    if (static_cast<double>(lower_.size()) > (1.0 + options_.pruneGrowth) * static_cast<double>(sizeAtLastPrune_))
-      prune();
+    stats_.longestTrialSeconds = std::max(stats_.longestTrialSeconds, clock.seconds() - before);
+    // prune on relative growth, but not for every handful of vectors while Gamma is small
+    const double grown = static_cast<double>(lower_.size()) - static_cast<double>(sizeAtLastPrune_);
+    if (grown > std::max(options_.pruneGrowth * static_cast<double>(sizeAtLastPrune_), kMinPruneGrowth)) {
+      const double start = clock.seconds();
+      prune(clock, timeLimit);
+      stats_.longestPruneSeconds = std::max(stats_.longestPruneSeconds, clock.seconds() - start);
+    }
     if (upper_.wantsCompaction()) compactUpperBound();
     report(false);
   }
-  prune();
+  if (clock.seconds() < timeLimit) prune(clock, timeLimit);
   report(true);
 
   result.lowerBound = refreshLower(root_);
@@ -266,7 +276,10 @@ SolveResult SarsopEngine::solve(const pomdp::Vector& initialBelief, const pomdp:
   result.iterations = stats_.trials;
   std::ostringstream note;
   note << "trials " << stats_.trials << ", backups " << stats_.backups << ", beliefs " << tree_.size()
-       << ", upper-bound points " << upper_.liveSize() << ", FIB iterations " << stats_.fib.fibIterations
+       << ", upper-bound points " << upper_.liveSize() << ", deepest trial " << stats_.maxTrialDepth
+       << ", deep-sampling steps " << stats_.deepSamples << ", prunes " << stats_.prunes << " (" << stats_.prunedVectors
+       << " vectors, " << stats_.prunedBranches << " branches), longest trial " << stats_.longestTrialSeconds
+       << " s, longest prune " << stats_.longestPruneSeconds << " s, set-up " << stats_.setupSeconds << " s" << ", FIB iterations " << stats_.fib.fibIterations
        << (stats_.fib.complete ? "" : " (stopped on time)");
   result.message = note.str();
   return result;

@@ -46,6 +46,9 @@ struct SarsopStatistics {
   int64_t deepSamples = 0;  ///< trial steps taken only because SDS predicted a gain
   int maxTrialDepth = 0;
   FibReport fib;
+  double setupSeconds = 0;         ///< blind policies, FIB, root expansion
+  double longestTrialSeconds = 0;  ///< one trial with its backups
+  double longestPruneSeconds = 0;
 };
 
 /// One SARSOP solve of one model.
@@ -86,7 +89,7 @@ class SarsopEngine {
   /// One trial from the root; backs up the sampled path leaf to root.
   void trial(const pomdp::Stopwatch& clock, double timeLimit);
   // --- pruning.cpp
-  void prune();
+  void prune(const pomdp::Stopwatch& clock, double timeLimit);
   void compactUpperBound();
 
   const pomdp::Model& model_;
