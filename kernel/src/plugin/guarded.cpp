@@ -73,9 +73,15 @@ class GuardedBase : public Interface {
     ParamSet complete = completeParams(name_, specs_, params);
     guarded(name_, "configure()", [&] { inner_->configure(complete); });
     this->params_ = complete;
+    configured_ = true;
   }
 
  protected:
+  /// Before the first real call: a plugin nobody configured gets its defaults.
+  void ensureConfigured() {
+    if (!configured_) configure(ParamSet());
+  }
+  bool configured_ = false;
   std::shared_ptr<Interface> inner_;
   PluginInfo info_;
   std::string name_;
@@ -89,6 +95,7 @@ class GuardedSolver final : public GuardedBase<Solver> {
   SolveResult solve(const pomdp::Model& model, const pomdp::Vector& initialBelief,
                     const pomdp::Termination& termination, uint64_t seed,
                     const ProgressCallback& progress) override {
+    ensureConfigured();
     SolveResult r = guarded(name_, "solve()", [&] { return inner_->solve(model, initialBelief, termination, seed, progress); });
     if (r.status == pomdp::SolveStatus::Failed) return r;
     auto bad = [&](const std::string& why) { return PluginError(name_, "solve() returned " + why); };
@@ -113,6 +120,7 @@ class GuardedInference final : public GuardedBase<InferenceBackend> {
  public:
   using GuardedBase::GuardedBase;
   void prepare(const logic::GroundProgram& program) override {
+    ensureConfigured();
     guarded(name_, "prepare()", [&] { inner_->prepare(program); });
     queries_ = program.queries.size();
     prepared_ = true;
@@ -151,6 +159,7 @@ class GuardedPartitioner final : public GuardedBase<Partitioner> {
  public:
   using GuardedBase::GuardedBase;
   std::vector<world::Partition> partition(const world::WorldModel& world) override {
+    ensureConfigured();
     auto parts = guarded(name_, "partition()", [&] { return inner_->partition(world); });
     const int n = static_cast<int>(world.placements.size());
     std::vector<int> owner(n, -1);

@@ -69,7 +69,8 @@ std::shared_ptr<Plugin> loadPlugin(Category category, const std::string& name);
 /// Wraps an instance (loaded or built in-process, e.g. in a test) so that
 /// every call is guarded: semap errors pass through with their type, any other
 /// exception becomes PluginError naming the plugin, configure() fills in
-/// defaults and refuses undeclared or invalid values, and results that break
+/// defaults and refuses undeclared or invalid values (an instance never
+/// configured gets its defaults before its first solve/prepare/partition), and results that break
 /// the interface's contract (a partition missing a placement, a marginal
 /// outside [0,1], a policy of the wrong size) are refused with PluginError.
 std::shared_ptr<Solver> guard(std::shared_ptr<Solver> solver);
