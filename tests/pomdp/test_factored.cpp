@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "semap/core/error.hpp"
 #include "semap/pomdp/factored.hpp"
 #include "semap/pomdp/io.hpp"
@@ -151,4 +153,45 @@ TEST(InformationRewards, BestChoiceAndFlattening) {
   EXPECT_NO_THROW(flat.validate());
   EXPECT_DOUBLE_EQ(flat.maxReward(), m.maxReward());
   EXPECT_DOUBLE_EQ(flat.minReward(), m.minReward());
+}
+
+TEST(Factored, TenThousandStatesFlatten) {
+  // 4 factors of 10 values: the robot moves along a corridor, three objects are static
+  FactoredModel m;
+  int robot = m.addStateFactor("robot", std::vector<std::string>(10, "p"));
+  for (int i = 1; i < 10; ++i) m.stateFactors[robot].values[i] += std::to_string(i);
+  std::vector<int> objects;
+  for (const char* n : {"cup", "plate", "book"}) {
+    std::vector<std::string> vals;
+    for (int v = 0; v < 10; ++v) vals.push_back(std::string(n) + std::to_string(v));
+    objects.push_back(m.addStateFactor(n, vals));
+  }
+  int seen = m.addObservationFactor("seen", {"yes", "no"});
+  for (const char* a : {"left", "right", "look"}) {
+    int ai = m.addAction(a);
+    ConditionalTable move{{robot}, std::vector<double>(100, 0.0)};
+    for (int p = 0; p < 10; ++p) {
+      const int q = std::clamp(p + (ai == 0 ? -1 : ai == 1 ? 1 : 0), 0, 9);
+      move.probabilities[p * 10 + q] += 0.8;
+      move.probabilities[p * 10 + p] += 0.2;
+    }
+    m.transition(ai, robot) = move;
+    for (int o : objects) m.transition(ai, o) = ConditionalTable::identity(o, 10);
+    ConditionalTable obs{{robot, objects[0]}, std::vector<double>(200, 0.0)};
+    for (int p = 0; p < 10; ++p)
+      for (int c = 0; c < 10; ++c) {
+        const double yes = ai == 2 && p == c ? 0.9 : 0.05;
+        obs.probabilities[(p * 10 + c) * 2] = yes;
+        obs.probabilities[(p * 10 + c) * 2 + 1] = 1 - yes;
+      }
+    m.observationTable(ai, seen) = obs;
+    m.rewards.push_back({ai, {}, {-1}});
+  }
+  for (int o : objects) m.informationRewards.push_back(InformationRewardSpec::commit(m, m.stateFactors[o].name, o, 1, 9));
+  Model f = toFlat(m);
+  EXPECT_EQ(f.numStates(), 10000);
+  EXPECT_NO_THROW(f.validate(1e-9));
+  EXPECT_EQ(f.transition[0].nonZeros(), 10000 + 9000);  // stay, and move where not at the wall
+  EXPECT_EQ(f.informationRewards.size(), 3u);
+  EXPECT_NEAR(f.initialBelief.sum(), 1.0, 1e-9);
 }
