@@ -207,7 +207,8 @@ std::string fmtOpt(const std::optional<double>& v, int digits = 4) {
 
 // ---- the factored IR speed-up ------------------------------------------------------
 
-void irSpeedup(const std::vector<LoadedSolver>& solvers, double budget, int runs, uint64_t seed, bool quick) {
+void irSpeedup(const std::vector<LoadedSolver>& solvers, double budget, int64_t iterations, int runs, uint64_t seed,
+               bool quick) {
   const pomdp::Model factored = semap::testing::roomModel(3, 3);
   const pomdp::Model flat = pomdp::flattenInformationRewards(factored);
   fmt::print("\nFactored information rewards: room with 3 waypoints, 3 objects x 4 values (|S| = {}, |O| = {})\n",
@@ -219,36 +220,37 @@ void irSpeedup(const std::vector<LoadedSolver>& solvers, double budget, int runs
   {
     const pomdp::BackupContext fctx(factored), jctx(flat);
     Rng rng = Seeder(seed).stream("bench.ir.beliefs");
-    const auto B = pomdp::exploreBeliefs(fctx, pomdp::SparseBelief(factored.initialBelief), quick ? 200 : 1000, 40, rng);
-    std::vector<pomdp::AlphaVector> gf{pomdp::minRewardVector(fctx)}, gj = gf;
-    const int sweeps = quick ? 10 : 30;
-    double tf = 0, tj = 0;
+    const auto B = pomdp::exploreBeliefs(fctx, pomdp::SparseBelief(factored.initialBelief), quick ? 50 : 200, 40, rng);
+    std::vector<pomdp::AlphaVector> gamma{pomdp::minRewardVector(fctx)};
+    const int sweeps = quick ? 3 : 6;
+    double tf = 0, tj = 0, maxDiff = 0;
     for (int k = 0; k < sweeps; ++k) {
+      const pomdp::AlphaMatrix gm(gamma);
+      std::vector<double> vf, vj;
       auto t0 = std::chrono::steady_clock::now();
-      gf = pomdp::backupAll(fctx, pomdp::AlphaMatrix(gf), B);
-      pomdp::removeDuplicateVectors(gf);
+      auto next = pomdp::backupAll(fctx, gm, B, &vf);
       auto t1 = std::chrono::steady_clock::now();
-      gj = pomdp::backupAll(jctx, pomdp::AlphaMatrix(gj), B);
-      pomdp::removeDuplicateVectors(gj);
+      pomdp::backupAll(jctx, gm, B, &vj);
       auto t2 = std::chrono::steady_clock::now();
       tf += std::chrono::duration<double>(t1 - t0).count();
       tj += std::chrono::duration<double>(t2 - t1).count();
+      for (size_t i = 0; i < B.size(); ++i) maxDiff = std::max(maxDiff, std::abs(vf[i] - vj[i]));
+      pomdp::removeDuplicateVectors(next);
+      gamma = std::move(next);
     }
-    double maxDiff = 0;
-    for (const auto& b : B)
-      maxDiff = std::max(maxDiff, std::abs(pomdp::valueAt(gf, b.dense(factored.numStates())) -
-                                           pomdp::valueAt(gj, b.dense(flat.numStates()))));
-    fmt::print("backup sweeps ({} sweeps over {} beliefs, same start):\n", sweeps, B.size());
-    fmt::print("{:<12} {:>10} {:>10} {:>12} {:>8} {:>14}\n", "form", "seconds", "V(b0)", "max|dV| on B", "|Gamma|",
-               "time ratio");
-    fmt::print("{:<12} {:>10.3f} {:>10.4f} {:>12} {:>8} {:>14}\n", "factored", tf,
-               pomdp::valueAt(gf, factored.initialBelief), "", gf.size(), "1.0");
-    fmt::print("{:<12} {:>10.3f} {:>10.4f} {:>12.2e} {:>8} {:>13.1fx}\n\n", "flattened", tj,
-               pomdp::valueAt(gj, flat.initialBelief), maxDiff, gj.size(), tj / std::max(tf, 1e-9));
+    const double backups = static_cast<double>(sweeps) * static_cast<double>(B.size());
+    fmt::print("point-based backups: {} sweeps over {} beliefs, both forms against the same value function:\n", sweeps,
+               B.size());
+    fmt::print("{:<12} {:>12} {:>16} {:>14}\n", "form", "seconds", "ms per backup", "time ratio");
+    fmt::print("{:<12} {:>12.3f} {:>16.3f} {:>14}\n", "factored", tf, 1e3 * tf / backups, "1.0");
+    fmt::print("{:<12} {:>12.3f} {:>16.3f} {:>13.1f}x\n", "flattened", tj, 1e3 * tj / backups, tj / std::max(tf, 1e-9));
+    fmt::print("largest difference of the backed-up values: {:.2e}; V(b0) after the sweeps {:.4f}\n\n", maxDiff,
+               pomdp::valueAt(gamma, factored.initialBelief));
   }
 
-  // 2. full solves by each plugin that exploits IR factors
-  fmt::print("full solves (precision 1e-3, at most {} s each):\n", budget);
+  // 2. full solves by each plugin that exploits IR factors: the same number of
+  // iterations on both forms (their belief sets differ: different random streams)
+  fmt::print("full solves, {} iterations each (at most {} s):\n", iterations, budget);
   fmt::print("{:<10} {:<10} {:>9} {:>10} {:>8} {:>12} {:>18} {:>11}\n", "solver", "form", "seconds", "V(b0)", "|Gamma|",
              "status", "simulated", "time ratio");
   for (const auto& ls : solvers) {
@@ -256,6 +258,7 @@ void irSpeedup(const std::vector<LoadedSolver>& solvers, double budget, int runs
     pomdp::Termination t;
     t.timeLimitSeconds = budget;
     t.precision = 1e-3;
+    t.maxIterations = iterations;
     double factoredSeconds = 0;
     for (int form = 0; form < 2; ++form) {
       const pomdp::Model& m = form == 0 ? factored : flat;
@@ -272,6 +275,7 @@ void irSpeedup(const std::vector<LoadedSolver>& solvers, double budget, int runs
                  form == 0 ? "factored" : "flattened", r.seconds, r.lowerBound, r.policy.size(),
                  pomdp::toString(r.status), sim.mean, sim.ci95,
                  form == 0 ? std::string("1.0") : fmt::format("{:.1f}x", r.seconds / std::max(factoredSeconds, 1e-9)));
+      std::fflush(stdout);
     }
   }
 }
@@ -289,6 +293,7 @@ int main(int argc, char** argv) {
   std::string pluginDir = SEMAP_PLUGIN_DIR;
   std::vector<std::string> only, problems;
   bool skipIr = false, onlyIr = false;
+  int64_t irIterations = 10;
   app.add_option("--budget", budget, "seconds per solve (default 10)");
   app.add_flag("--quick", quick, "1 s per solve, 200 simulated runs, a smaller IR room benchmark");
   app.add_option("--runs", runs, "simulated episodes per policy");
@@ -300,6 +305,7 @@ int main(int argc, char** argv) {
   app.add_option("--problem", problems, "only these problems, by file stem (repeatable)");
   app.add_flag("--no-ir", skipIr, "skip the factored-IR table");
   app.add_flag("--only-ir", onlyIr, "only the factored-IR table");
+  app.add_option("--ir-iterations", irIterations, "iterations (sweeps / stages) of each full solve in the IR table");
   CLI11_PARSE(app, argc, argv);
   if (quick) {
     budget = std::min(budget, 1.0);
@@ -383,7 +389,7 @@ int main(int argc, char** argv) {
       fmt::print("\nref LB/UB: the reference SARSOP's bounds at the ref budget (VALUES.md); PBVI/Perseus: their "
                  "papers' values.\nsim@goal: episodes end on reaching a goal (the papers' protocol for hallway).\n");
     }
-    if (!skipIr) irSpeedup(solvers, quick ? std::min(budget, 5.0) : std::max(budget, 30.0), runs, seed, quick);
+    if (!skipIr) irSpeedup(solvers, quick ? 20.0 : 120.0, quick ? 3 : irIterations, runs, seed, quick);
   } catch (const std::exception& e) {
     std::cerr << "bench_solvers: " << e.what() << "\n";
     return 1;

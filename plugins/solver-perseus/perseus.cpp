@@ -41,8 +41,9 @@ std::vector<ParamSpec> PerseusSolver::parameters() const {
       ParamSpec::integer("beliefs", 0, 0.0, 1e7,
                          "number of beliefs sampled by random exploration (0 = automatic: 50*|S| clamped to [500, 10000])"),
       ParamSpec::integer("depth", 100, 1.0, 1e6, "length of each random-exploration trajectory before it restarts at b0"),
-      ParamSpec::choice("initial", "min-reward", {"min-reward", "blind"},
-                        "initial value function: one vector min R/(1-gamma) (the paper) or the blind-policy vectors"),
+      ParamSpec::choice("initial", "blind", {"blind", "min-reward"},
+                        "initial value function: the blind-policy vectors, or one vector min R/(1-gamma) (the paper; "
+                        "slow to climb where rewards are spread, e.g. 180 stages on Tag)"),
       ParamSpec::integer("batch", 1, 1.0, 4096.0,
                          "beliefs backed up together per step of a stage (1 = the paper; more backs up in parallel)"),
       ParamSpec::integer("policy_beliefs", 4, 0.0, 1e4,
