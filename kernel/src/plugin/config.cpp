@@ -83,7 +83,7 @@ std::optional<ParamValue> fromToml(const toml::node& node, std::string& what) {
 
 class Builder {
  public:
-  Builder() : manifests_(discoverPluginsOnce()) {}
+  Builder() = default;
 
   DiagnosticSink sink;
   std::vector<Entry> entries;
@@ -248,10 +248,13 @@ class Builder {
   }
 
  private:
-  std::vector<PluginManifest> manifests_;
+  std::optional<std::vector<PluginManifest>> manifests_;  ///< read when a plugin section is first checked
   std::map<size_t, SourceLocation> keyLocations_;
 
-  static std::vector<PluginManifest> discoverPluginsOnce() { return discoverPlugins(); }
+  const std::vector<PluginManifest>& manifests() {
+    if (!manifests_) manifests_ = discoverPlugins();
+    return *manifests_;
+  }
 
   static PluginSelection& selection(RunConfig& cfg, const std::string& section) {
     if (section == "solver") return cfg.solver;
@@ -262,12 +265,12 @@ class Builder {
   const PluginManifest* findManifest(const std::string& section, const PluginSelection& sel, const SourceLocation& loc) {
     Category category = *categoryOfSection(section);
     std::vector<std::string> names;
-    for (const auto& m : manifests_) {
+    for (const auto& m : manifests()) {
       if (m.category == category && m.name == sel.name) return &m;
       if (m.category == category) names.push_back(m.name);
     }
     std::string msg = "no " + section + " plugin named '" + sel.name + "'";
-    for (const auto& m : manifests_)
+    for (const auto& m : manifests())
       if (m.name == sel.name) msg += " ('" + sel.name + "' is a " + toString(m.category) + " plugin)";
     std::string known;
     for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
