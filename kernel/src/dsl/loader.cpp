@@ -155,12 +155,7 @@ world::WorldModel loadWorld(const std::string& path, DiagnosticSink& sink, const
 world::WorldModel loadWorldOrThrow(const std::string& path, const LoadOptions& options) {
   DiagnosticSink sink;
   world::WorldModel w = loadWorld(path, sink, options);
-  if (sink.hasErrors()) {
-    DiagnosticSink errorsOnly;
-    for (const auto& d : sink.diagnostics())
-      if (d.severity == Severity::Error) errorsOnly.report(d);
-    throw InputError(sink.renderToString());
-  }
+  if (sink.hasErrors()) throw InputError(sink.renderToString());
   return w;
 }
 

@@ -54,8 +54,8 @@ world::WorldModel loadWorld(const std::string& path, DiagnosticSink& sink, const
 world::WorldModel loadWorldFromString(const std::string& text, const std::string& name, DiagnosticSink& sink,
                                       const LoadOptions& options = {});
 
-/// loadWorld that throws InputError carrying every rendered diagnostic when
-/// there is any error; warnings are dropped.
+/// loadWorld that throws InputError carrying every rendered diagnostic
+/// (warnings included) when there is any error; without errors, warnings are dropped.
 world::WorldModel loadWorldOrThrow(const std::string& path, const LoadOptions& options = {});
 
 }  // namespace semap::dsl
