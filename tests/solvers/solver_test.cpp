@@ -12,6 +12,7 @@
 #include "semap/core/parallel.hpp"
 #include "semap/plugin/loader.hpp"
 #include "semap/pomdp/backup.hpp"
+#include "semap/pomdp/io.hpp"
 #include "test_models.hpp"
 
 namespace semap {
@@ -69,6 +70,29 @@ TEST_P(SolverPlugin, TigerWithinHalfPercentOfOptimum) {
   EXPECT_EQ(r.policy.numStates, 2);
   EXPECT_NEAR(r.policy.value(m.initialBelief), r.lowerBound, 1e-9);
   EXPECT_EQ(r.policy.action(m.initialBelief), 0);  // listen first
+}
+
+// Exact optima of the small benchmark files (Cassandra's pomdp-solve, VALUES.md).
+TEST_P(SolverPlugin, BenchmarkFilesReachTheExactOptimum) {
+  const std::vector<std::pair<std::string, double>> problems = {
+      {"tiger.95.POMDP", 19.37137}, {"paint.95.POMDP", 3.29360},   {"parr95.95.POMDP", 7.20104},
+      {"cheese.95.POMDP", 3.48621}, {"mini-hall2.POMDP", 2.71428}, {"stand-tiger.95.POMDP", 50.37724}};
+  for (const auto& [file, optimum] : problems) {
+    auto solver = loadSolverPlugin(GetParam());
+    configure(*solver);
+    const pomdp::Model m = pomdp::readPomdpFile(std::string(SEMAP_SHARED_DIR) + "/benchmarks/pomdp/" + file);
+    pomdp::Termination t;
+    t.timeLimitSeconds = 20;
+    t.precision = 1e-4;
+    const SolveResult r = solver->solve(m, m.initialBelief, t, 42);
+    EXPECT_EQ(r.status, pomdp::SolveStatus::Converged) << file << ": " << r.message;
+    // a lower bound: never above the optimum, and within 1% of it
+    EXPECT_LE(r.lowerBound, optimum + 1e-3) << file;
+    EXPECT_NEAR(r.lowerBound, optimum, 0.01 * std::abs(optimum)) << file << ": " << r.message;
+    if (file == "tiger.95.POMDP") {
+      EXPECT_NEAR(r.lowerBound, 19.37, 0.005 * 19.37);
+    }
+  }
 }
 
 TEST_P(SolverPlugin, FactoredIrMatchesFlattenedJointModel) {
