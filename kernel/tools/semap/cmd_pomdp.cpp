@@ -1,10 +1,193 @@
+// `semap solve FILE.pomdp` and `semap evaluate FILE.pomdp FILE.policy`:
+// POMDP files solved by a solver plugin, and policies scored by simulation.
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
 #include "commands.hpp"
+#include "semap/core/error.hpp"
+#include "semap/plugin/config.hpp"
+#include "semap/plugin/loader.hpp"
+#include "semap/pomdp/evaluate.hpp"
+#include "semap/pomdp/io.hpp"
+#include "semap/pomdp/policy_io.hpp"
 
 namespace semap::cli {
+namespace {
+
+std::atomic<bool> interrupted{false};
+extern "C" void onInterrupt(int) { interrupted.store(true); }
+
+std::string fixed(double x, int digits = 6) {
+  std::ostringstream ss;
+  ss << std::setprecision(digits) << x;
+  return ss.str();
+}
+
+struct SolveArgs {
+  std::string file;
+  std::string solver;
+  std::optional<double> timeout;
+  std::optional<double> precision;
+  std::optional<int64_t> maxIterations;
+  std::string output;
+  bool json = false;
+};
+
+void runSolve(const SolveArgs& args, const GlobalOptions& options) {
+  announceSeed(options);
+  pomdp::Model model = pomdp::readPomdpFile(args.file);
+  model.validate(1e-6);
+
+  RunConfig config = runConfigFor(options.configFile, options.overrides);
+  if (!args.solver.empty() && args.solver != config.solver.name) {
+    config.solver.name = args.solver;
+    config.solver.values = ParamSet{};  // values given for another solver do not apply
+  }
+  pomdp::Termination termination = config.termination();
+  if (args.timeout) {
+    if (!(*args.timeout > 0)) throw InputError("--timeout must be positive");
+    termination.timeLimitSeconds = *args.timeout;
+  }
+  if (args.precision) {
+    if (!(*args.precision >= 0)) throw InputError("--precision must be non-negative");
+    termination.precision = *args.precision;
+  }
+  if (args.maxIterations) termination.maxIterations = *args.maxIterations;
+  interrupted.store(false);
+  termination.cancel = &interrupted;
+  auto previous = std::signal(SIGINT, onInterrupt);
+
+  std::shared_ptr<Solver> solver = config.makeSolver();
+  const bool terminal = isatty(STDERR_FILENO) != 0;
+  double lastPrint = -1;
+  Solver::ProgressCallback progress;
+  if (terminal) {
+    progress = [&](const SolveProgress& p) {
+      if (p.seconds - lastPrint < 0.5 && lastPrint >= 0) return;
+      lastPrint = p.seconds;
+      std::cerr << std::fixed << std::setprecision(2) << std::setw(8) << p.seconds << " s  lb "
+                << std::setprecision(6) << std::defaultfloat << std::setw(12) << p.lowerBound << "  ub "
+                << std::setw(12) << (p.upperBound ? fixed(*p.upperBound) : std::string("-")) << "  |Gamma| "
+                << p.alphaVectors << "  beliefs " << p.beliefs << "\n";
+    };
+  }
+  SolveResult result = solver->solve(model, model.initialBelief, termination, options.seed, progress);
+  std::signal(SIGINT, previous);
+  if (result.status == pomdp::SolveStatus::Failed)
+    throw PluginError(config.solver.name, "the solve failed" + (result.message.empty() ? "" : ": " + result.message));
+  if (!args.output.empty()) pomdp::writePolicyFile(result.policy, args.output, model.name);
+
+  if (args.json) {
+    nlohmann::json j;
+    j["problem"] = model.name;
+    j["file"] = args.file;
+    j["solver"] = config.solver.name;
+    j["status"] = pomdp::toString(result.status);
+    j["seconds"] = result.seconds;
+    j["iterations"] = result.iterations;
+    j["lower_bound"] = result.lowerBound;
+    j["upper_bound"] = result.upperBound ? nlohmann::json(*result.upperBound) : nlohmann::json(nullptr);
+    j["alpha_vectors"] = result.policy.size();
+    j["seed"] = options.seed;
+    if (!args.output.empty()) j["policy"] = args.output;
+    if (!result.message.empty()) j["message"] = result.message;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << model.name << ": " << config.solver.name << " " << pomdp::toString(result.status) << " after "
+              << fixed(result.seconds, 4) << " s: lower bound " << fixed(result.lowerBound, 8);
+    if (result.upperBound) std::cout << ", upper bound " << fixed(*result.upperBound, 8);
+    std::cout << ", " << result.policy.size() << " alpha vectors";
+    if (!args.output.empty()) std::cout << ", policy written to " << args.output;
+    std::cout << "\n";
+    if (!result.message.empty()) std::cout << "  " << result.message << "\n";
+  }
+}
+
+struct EvaluateArgs {
+  std::string file;
+  std::string policy;
+  int runs = 1000;
+  int horizon = 0;
+  std::string scoring = "discounted";
+  bool json = false;
+};
+
+void runEvaluate(const EvaluateArgs& args, const GlobalOptions& options) {
+  announceSeed(options);
+  pomdp::EvaluateOptions eo;
+  eo.scoring = pomdp::parseScoring(args.scoring);
+  if (args.runs <= 0) throw InputError("--runs must be positive");
+  if (args.horizon < 0) throw InputError("--horizon must be non-negative (0 = automatic)");
+  eo.runs = args.runs;
+  eo.horizon = args.horizon;
+  eo.seed = options.seed;
+  pomdp::Model model = pomdp::readPomdpFile(args.file);
+  model.validate(1e-6);
+  pomdp::Policy policy = pomdp::readPolicyFile(args.policy);
+  if (policy.numStates != model.numStates())
+    throw InputError(args.policy + ": the policy's vectors have " + std::to_string(policy.numStates) +
+                     " entries but " + args.file + " has " + std::to_string(model.numStates()) + " states");
+  for (size_t i = 0; i < policy.size(); ++i)
+    if (policy.vectors[i].action >= model.numActions())
+      throw InputError(args.policy + ": vector " + std::to_string(i) + " has action " +
+                       std::to_string(policy.vectors[i].action) + " but " + args.file + " has " +
+                       std::to_string(model.numActions()) + " actions");
+  pomdp::EvaluateResult r = pomdp::evaluatePolicy(model, policy, eo);
+  if (args.json) {
+    nlohmann::json j;
+    j["problem"] = model.name;
+    j["policy"] = args.policy;
+    j["scoring"] = pomdp::toString(r.scoring);
+    j["runs"] = r.runs;
+    j["horizon"] = r.horizon;
+    j["mean"] = r.mean;
+    j["ci95"] = r.ci95;
+    j["stddev"] = r.stddev;
+    j["mean_steps"] = r.meanSteps;
+    j["seed"] = options.seed;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << model.name << ": mean " << fixed(r.mean) << " +- " << fixed(r.ci95, 3) << " (95% CI, "
+              << pomdp::toString(r.scoring) << ", " << r.runs << " runs, horizon " << r.horizon << ")\n";
+  }
+}
+
+}  // namespace
 
 void registerPomdpCommands(CLI::App& app, GlobalOptions& options) {
-  (void)app;
-  (void)options;
+  auto solveArgs = std::make_shared<SolveArgs>();
+  CLI::App* solve = app.add_subcommand("solve", "Solve a Cassandra .pomdp file with a solver plugin");
+  solve->add_option("file", solveArgs->file, "the .pomdp file")->required();
+  solve->add_option("--solver", solveArgs->solver, "solver plugin (default: the run config's, sarsop)");
+  solve->add_option("--timeout", solveArgs->timeout, "time limit in seconds (SARSOP's --timeout)");
+  solve->add_option("--precision", solveArgs->precision, "target gap at the initial belief (SARSOP's --precision)");
+  solve->add_option("--max-iterations", solveArgs->maxIterations, "iteration limit");
+  solve->add_option("-o,--output", solveArgs->output, "write the policy (SARSOP .policy XML) to this file");
+  solve->add_flag("--json", solveArgs->json, "print one JSON object at the end");
+  solve->callback([solveArgs, &options] { runSolve(*solveArgs, options); });
+
+  auto evalArgs = std::make_shared<EvaluateArgs>();
+  CLI::App* evaluate = app.add_subcommand("evaluate", "Estimate a policy's value on a .pomdp file by simulation");
+  evaluate->add_option("file", evalArgs->file, "the .pomdp file")->required();
+  evaluate->add_option("policy", evalArgs->policy, "the .policy file")->required();
+  evaluate->add_option("--runs", evalArgs->runs, "number of simulated runs")->capture_default_str();
+  evaluate->add_option("--horizon", evalArgs->horizon, "steps per run (0 = until the discounted tail < 0.01)")
+      ->capture_default_str();
+  evaluate->add_option("--scoring", evalArgs->scoring,
+                       "discounted, or episodic (a run ends at its first positive reward, e.g. hallway's goal)")
+      ->check(CLI::IsMember({"discounted", "episodic"}))
+      ->capture_default_str();
+  evaluate->add_flag("--json", evalArgs->json, "print one JSON object");
+  evaluate->callback([evalArgs, &options] { runEvaluate(*evalArgs, options); });
 }
 
 }  // namespace semap::cli

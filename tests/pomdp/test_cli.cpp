@@ -1,0 +1,109 @@
+// `semap solve` and `semap evaluate` end to end through the built program.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "semap/pomdp/evaluate.hpp"
+#include "semap/pomdp/io.hpp"
+#include "semap/pomdp/policy_io.hpp"
+
+namespace fs = std::filesystem;
+using namespace semap::pomdp;
+
+namespace {
+
+struct CliResult {
+  int code;
+  std::string out, err;
+};
+
+CliResult runCli(const std::string& args) {
+  const fs::path dir = fs::temp_directory_path() / ("semap_pomdp_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string cmd = std::string(SEMAP_CLI) + " " + args + " >" + (dir / "out").string() + " 2>" +
+                          (dir / "err").string();
+  const int status = std::system(cmd.c_str());
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out"), slurp(dir / "err")};
+}
+
+std::string tigerFile() { return std::string(SEMAP_SHARED_DIR) + "/benchmarks/pomdp/tiger.95.POMDP"; }
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("semap_pomdp_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+}  // namespace
+
+TEST(PomdpCli, EvaluateMatchesTheLibraryWithTheSameSeed) {
+  Policy p;
+  p.numStates = 2;
+  Vector v(2);
+  v << 0, 0;
+  p.vectors.push_back({v, 0, {}});
+  v << 10, -90;
+  p.vectors.push_back({v, 2, {}});
+  v << -90, 10;
+  p.vectors.push_back({v, 1, {}});
+  const fs::path policy = scratch("threshold.policy");
+  writePolicyFile(p, policy.string(), "tiger.95");
+  CliResult r = runCli("--seed 11 --threads 1 evaluate " + tigerFile() + " " + policy.string() + " --runs 200 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EvaluateOptions o;
+  o.runs = 200;
+  o.seed = 11;
+  EvaluateResult e = evaluatePolicy(readPomdpFile(tigerFile()), p, o);
+  EXPECT_EQ(j["mean"].get<double>(), e.mean);
+  EXPECT_EQ(j["ci95"].get<double>(), e.ci95);
+  EXPECT_EQ(j["runs"].get<int>(), 200);
+  EXPECT_EQ(j["scoring"], "discounted");
+  CliResult text = runCli("--seed 11 evaluate " + tigerFile() + " " + policy.string() + " --runs 200");
+  EXPECT_EQ(text.code, 0);
+  EXPECT_NE(text.out.find("tiger.95: mean"), std::string::npos) << text.out;
+}
+
+TEST(PomdpCli, BadFilesExitWithOneAndTheLocation) {
+  const std::string bad = std::string(SEMAP_SOURCE_DIR) + "/tests/pomdp/bad/unknown_state.pomdp";
+  CliResult r = runCli("solve " + bad + " --solver sarsop");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown_state.pomdp:6:9: error: unknown state 'c'"), std::string::npos) << r.err;
+  CliResult e = runCli("evaluate " + tigerFile() + " /nonexistent.policy");
+  EXPECT_EQ(e.code, 1);
+  EXPECT_NE(e.err.find("/nonexistent.policy"), std::string::npos) << e.err;
+  CliResult s = runCli("evaluate " + tigerFile() + " x.policy --scoring sometimes");
+  EXPECT_EQ(s.code, 2);
+}
+
+TEST(PomdpCli, SolveTigerWritesAPolicyAndJson) {
+  if (!fs::exists(std::string(SEMAP_PLUGIN_DIR) + "/libsemap-perseus.so")) GTEST_SKIP() << "perseus plugin not built";
+  const fs::path policy = scratch("tiger.policy");
+  CliResult r = runCli("--seed 1 solve " + tigerFile() + " --solver perseus --timeout 10 --json -o " + policy.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["problem"], "tiger.95");
+  EXPECT_EQ(j["solver"], "perseus");
+  EXPECT_NEAR(j["lower_bound"].get<double>(), 19.37, 19.37 * 0.005);
+  EXPECT_GT(j["alpha_vectors"].get<int>(), 0);
+  EXPECT_TRUE(j.contains("upper_bound") && j.contains("status") && j.contains("seconds"));
+  Policy p = readPolicyFile(policy.string());
+  EXPECT_EQ(p.size(), j["alpha_vectors"].get<size_t>());
+  CliResult e = runCli("--seed 2 evaluate " + tigerFile() + " " + policy.string() + " --runs 2000 --json");
+  ASSERT_EQ(e.code, 0) << e.err;
+  auto ej = nlohmann::json::parse(e.out);
+  EXPECT_NEAR(ej["mean"].get<double>(), j["lower_bound"].get<double>(), 3 * ej["ci95"].get<double>());
+}
