@@ -102,9 +102,9 @@ struct InformationRewardSpec {
 /// A factored POMDP-IR (see the file comment).
 struct FactoredModel {
   std::string name;                              ///< partition or problem name
-  std::vector<Factor> stateFactors;
+  std::vector<Factor> stateFactors;              ///< state factors, first = most significant in joint indices
   std::vector<std::string> actionNames;          ///< domain actions
-  std::vector<Factor> observationFactors;
+  std::vector<Factor> observationFactors;        ///< observation factors, first = most significant
   /// transitions[a][f] = P(x'_f | parents at t) under action a.
   std::vector<std::vector<ConditionalTable>> transitions;
   /// observations[a][k] = P(o_k | parents at t+1) under action a.
