@@ -794,8 +794,23 @@ GroundProgram Grounder::run(GroundingStats& stats) {
     }
   };
 
+  // The clause a query/evidence term came from, for error messages.
+  auto locate = [&](TermId term) -> const SourceLocation* {
+    const Predicate* p = findPredicate(st_.name(term), st_.arity(term));
+    if (!p) return nullptr;
+    for (uint32_t ci : p->clauses) {
+      const Mark m = mark();
+      VarMap vm(st_.varCount(term), kNone), cv(db_.clauses[ci].nvars, kNone);
+      bool ok = unifyT(build(term, vm), db_.clauses[ci].head, cv);
+      undo(m);
+      if (ok) return &db_.clauses[ci].location;
+    }
+    return nullptr;
+  };
+
   std::unordered_set<std::string> queryNames;
   for (TermId q : termsOf(st_.sQuery, 1)) {
+    where_ = locate(q);
     TermId target = st_.arg(q, 0);
     bool negated = false;
     while (st_.tag(target) == TermTag::Compound && st_.arity(target) == 1 &&
@@ -827,8 +842,12 @@ GroundProgram Grounder::run(GroundingStats& stats) {
     if (inst.empty()) evidence_.push_back(EvidenceEntry{st_.str(target), -1, value});
     for (auto& [term, lit] : inst) evidence_.push_back(EvidenceEntry{st_.str(term), lit, value});
   };
-  for (TermId e : termsOf(st_.sEvidence, 1)) addEvidence(st_.arg(e, 0), true);
+  for (TermId e : termsOf(st_.sEvidence, 1)) {
+    where_ = locate(e);
+    addEvidence(st_.arg(e, 0), true);
+  }
   for (TermId e : termsOf(st_.sEvidence, 2)) {
+    where_ = locate(e);
     TermId v = st_.arg(e, 1);
     bool value;
     if (v == st_.trueAtom()) value = true;
@@ -837,6 +856,7 @@ GroundProgram Grounder::run(GroundingStats& stats) {
     addEvidence(st_.arg(e, 0), value);
   }
 
+  where_ = nullptr;
   GroundProgram gp = emit(queries_, evidence_);
   stats.tables = tables_.size();
   size_t answers = 0;
