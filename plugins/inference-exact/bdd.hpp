@@ -49,6 +49,8 @@ class Bdd {
   Ref disjAll(std::vector<Ref> fs);
 
   uint32_t levels() const { return levels_; }
+  /// Changes the node limit for later operations.
+  void setMaxNodes(size_t maxNodes) { maxNodes_ = maxNodes < 16 ? 16 : maxNodes; }
   /// Nodes allocated, terminal included.
   size_t size() const { return nodes_.size(); }
   /// Level of f's top variable (kTerminalLevel for constants).

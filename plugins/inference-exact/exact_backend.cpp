@@ -51,8 +51,9 @@ Capabilities ExactBackend::capabilities() const {
 
 std::vector<ParamSpec> ExactBackend::parameters() const {
   return {
-      ParamSpec::choice("order", "topdown", {"topdown", "force", "dfs", "index"},
-                        "BDD variable order: topdown (facts by the first node using them, latest first), force "
+      ParamSpec::choice("order", "auto", {"auto", "topdown", "force", "dfs", "index"},
+                        "BDD variable order: auto (race topdown and force under a growing node budget, keep the "
+                        "smaller), topdown (facts by the first node using them, latest first), force "
                         "(FORCE hyperedge placement from the depth-first order), dfs (first visit from the queries), "
                         "index (the program's node order)"),
       ParamSpec::integer("max_nodes", 50000000, 1000, 2000000000.0,
@@ -61,7 +62,7 @@ std::vector<ParamSpec> ExactBackend::parameters() const {
 }
 
 void ExactBackend::configure(const ParamSet& params) {
-  parseOrderHeuristic(params.getString("order"));  // refuse a bad value now
+  if (params.getString("order") != "auto") parseOrderHeuristic(params.getString("order"));  // refuse a bad value now
   Plugin::configure(params);
 }
 
@@ -76,11 +77,51 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
   std::vector<Literal> roots;
   for (const auto& q : program_.queries) roots.push_back(q.literal);
   for (const auto& e : program_.evidence) roots.push_back(e.literal);
-  const std::vector<int> order = factOrder(program_, roots, parseOrderHeuristic(params_.getString("order")));
-  stats_.orderSeconds = secondsSince(t0);
+  const std::string& name = params_.getString("order");
+  const auto maxNodes = static_cast<size_t>(params_.getInt("max_nodes"));
+  if (name != "auto") {
+    const std::vector<int> order = factOrder(program_, roots, parseOrderHeuristic(name));
+    stats_.orderSeconds = secondsSince(t0);
+    build(order, roots, maxNodes);
+  } else {
+    // no static order wins everywhere (topdown: grids, generated chains;
+    // force: the grounder's HMMs): race them under a node budget that grows
+    // fourfold, keep the smaller circuit
+    const std::vector<int> a = factOrder(program_, roots, OrderHeuristic::TopDown);
+    const std::vector<int> b = factOrder(program_, roots, OrderHeuristic::Force);
+    stats_.orderSeconds = secondsSince(t0);
+    for (size_t cap = std::min<size_t>(maxNodes, size_t{1} << 16);; cap = std::min(maxNodes, cap * 4)) {
+      size_t sizeA = 0;
+      bool okA = false;
+      try {
+        build(a, roots, cap);
+        okA = true;
+        sizeA = bdd_->size();
+      } catch (const ModelError&) {
+        if (cap >= maxNodes && a == b) throw;
+      }
+      try {
+        build(b, roots, okA ? sizeA : cap);
+        break;  // b built within a's size (or a failed): keep b
+      } catch (const ModelError&) {
+        if (okA) {
+          build(a, roots, cap);
+          break;
+        }
+        if (cap >= maxNodes) throw;
+      }
+    }
+  }
+  bdd_->setMaxNodes(maxNodes);  // the race's budget does not bind later evidence sets
+  stats_.compileSeconds = secondsSince(t0) - stats_.orderSeconds;
+  prepared_ = true;
+}
 
+void ExactBackend::build(const std::vector<int>& order, const std::vector<Literal>& roots, size_t maxNodes) {
+  cache_.clear();
+  stats_.compiledNodes = 0;
   const size_t nf = program_.facts.size();
-  bdd_ = std::make_unique<Bdd>(static_cast<uint32_t>(nf), static_cast<size_t>(params_.getInt("max_nodes")));
+  bdd_ = std::make_unique<Bdd>(static_cast<uint32_t>(nf), maxNodes);
   factLevel_.assign(nf, 0);
   for (size_t i = 0; i < order.size(); ++i) factLevel_[static_cast<size_t>(order[i])] = static_cast<uint32_t>(i);
   pTrue_.assign(nf, 0.0);
@@ -109,8 +150,6 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
   for (Literal l : roots) rootNodes.push_back(logic::nodeOf(l));
   compileNodes(rootNodes);
   entryFor(evidenceKey(program_.evidence));
-  stats_.compileSeconds = secondsSince(t0) - stats_.orderSeconds;
-  prepared_ = true;
 }
 
 void ExactBackend::updateWeights(int fact) {

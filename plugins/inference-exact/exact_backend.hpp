@@ -43,6 +43,7 @@ class ExactBackend : public InferenceBackend {
     std::vector<uint32_t> sweep;
   };
 
+  void build(const std::vector<int>& order, const std::vector<logic::Literal>& roots, size_t maxNodes);
   void compileNodes(const std::vector<int>& roots);
   Bdd::Ref literalBdd(logic::Literal l) const;
   void updateWeights(int fact);

@@ -19,7 +19,7 @@ using semap::logic::Query;
 
 namespace {
 
-ExactBackend makeExact(const std::string& order = "topdown") {
+ExactBackend makeExact(const std::string& order = "auto") {
   ExactBackend b;
   semap::ParamSet ps(b.parameters());
   ps.set("order", order);
@@ -227,7 +227,7 @@ TEST(Exact, AgreesWithEnumerationOnRandomPrograms) {
     semap::Rng rng = semap::Seeder(root).stream("random-program", i);
     const GroundProgram gp = semap::testing::randomProgram(rng);
     const auto oracle = semap::testing::enumerateWorlds(gp, gp.evidence);
-    for (const char* order : {"topdown", "force", "dfs", "index"}) {
+    for (const char* order : {"auto", "topdown", "force", "dfs", "index"}) {
       SCOPED_TRACE("seed " + std::to_string(root) + " program " + std::to_string(i) + " order " + order + "\n" +
                    dump(gp));
       auto ex = makeExact(order);
@@ -246,7 +246,7 @@ TEST(Exact, AgreesWithEnumerationOnRandomPrograms) {
       ++checked;
     }
   }
-  EXPECT_GT(checked, 1100);
+  EXPECT_GT(checked, 1400);
   EXPECT_GT(zeroEvidence, 0);  // the generator does produce impossible evidence
 }
 
