@@ -27,8 +27,8 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
   logic::Program program;
   DiagnosticSink sink;
   bool ok = program.loadFile(po.file, sink);
-  if (!sink.diagnostics().empty()) sink.render(std::cerr);
-  if (!ok) sink.throwIfErrors();
+  if (!ok) sink.throwIfErrors();  // the program's main prints the rendered errors
+  if (!sink.diagnostics().empty()) sink.render(std::cerr);  // warnings
   if (po.exportProblog) {
     std::cout << program.toProblog();
     return;
