@@ -136,7 +136,7 @@ struct Row {
 };
 
 // compile + evaluate + re-evaluate with new probabilities
-void runExact(const GroundProgram& gp, Row& row, const std::string& order = "topdown") {
+void runExact(const GroundProgram& gp, Row& row, const std::string& order = "auto") {
   row.facts = gp.facts.size();
   row.nodes = gp.nodes.size();
   auto ex = makeExact(order);
@@ -159,29 +159,32 @@ void runExact(const GroundProgram& gp, Row& row, const std::string& order = "top
   }
 }
 
-void printRows(const std::vector<Row>& rows, bool withProblog) {
-  std::printf("%-14s %6s %7s %9s %9s %10s %10s %9s %10s %10s %11s %-20s %-22s %8s\n", "program", "facts", "nodes",
+void printHeader(bool withProblog) {
+  std::printf("%-14s %6s %7s %9s %9s %10s %10s %9s %10s %10s %13s %-20s %-22s %8s\n", "program", "facts", "nodes",
               "read ms", "ground ms", "compile ms", "BDD nodes", "eval ms", "re-eval ms", "recomp/re", "P(query)",
               withProblog ? "ProbLog2 P" : "", withProblog ? "ProbLog2 ms (backend)" : "", withProblog ? "speed-up" : "");
-  for (const Row& r : rows) {
-    if (!r.error.empty()) {
-      std::printf("%-14s %6zu %7zu %9s %9s  error: %s\n", r.name.c_str(), r.facts, r.nodes, ms(r.read).c_str(),
-                  ms(r.ground).c_str(), r.error.c_str());
-      continue;
-    }
-    const double total = std::max(0.0, r.read) + std::max(0.0, r.ground) + r.compile + r.eval;
-    char recomp[32], ans[32], exp[40];
-    std::snprintf(recomp, sizeof recomp, "%.0fx", r.reeval > 0 ? (r.compile + r.eval) / r.reeval : 0.0);
-    std::snprintf(ans, sizeof ans, "%.10f", r.answer);
-    if (std::isnan(r.expected))
-      std::snprintf(exp, sizeof exp, "-");
-    else
-      std::snprintf(exp, sizeof exp, "%.10f%s", r.expected, std::fabs(r.expected - r.answer) <= 1e-6 ? " ok" : " DIFF");
-    std::printf("%-14s %6zu %7zu %9s %9s %10s %10zu %9s %10s %10s %11s %-20s %-22s %8s\n", r.name.c_str(), r.facts,
-                r.nodes, ms(r.read).c_str(), ms(r.ground).c_str(), ms(r.compile).c_str(), r.bddNodes,
-                ms(r.eval).c_str(), ms(r.reeval).c_str(), recomp, ans, withProblog ? exp : "",
-                withProblog ? refText(r.name).c_str() : "", withProblog ? ratioText(total, r.name).c_str() : "");
+}
+
+void printRow(const Row& r, bool withProblog) {
+  if (!r.error.empty()) {
+    std::printf("%-14s %6zu %7zu %9s %9s  error: %s\n", r.name.c_str(), r.facts, r.nodes, ms(r.read).c_str(),
+                ms(r.ground).c_str(), r.error.c_str());
+    std::fflush(stdout);
+    return;
   }
+  const double total = std::max(0.0, r.read) + std::max(0.0, r.ground) + r.compile + r.eval;
+  char recomp[32], ans[32], exp[40];
+  std::snprintf(recomp, sizeof recomp, "%.0fx", r.reeval > 0 ? (r.compile + r.eval) / r.reeval : 0.0);
+  std::snprintf(ans, sizeof ans, "%.10f", r.answer);
+  if (std::isnan(r.expected))
+    std::snprintf(exp, sizeof exp, "-");
+  else
+    std::snprintf(exp, sizeof exp, "%.10f%s", r.expected, std::fabs(r.expected - r.answer) <= 1e-6 ? " ok" : " DIFF");
+  std::printf("%-14s %6zu %7zu %9s %9s %10s %10zu %9s %10s %10s %13s %-20s %-22s %8s\n", r.name.c_str(), r.facts,
+              r.nodes, ms(r.read).c_str(), ms(r.ground).c_str(), ms(r.compile).c_str(), r.bddNodes,
+              ms(r.eval).c_str(), ms(r.reeval).c_str(), recomp, ans, withProblog ? exp : "",
+              withProblog ? refText(r.name).c_str() : "", withProblog ? ratioText(total, r.name).c_str() : "");
+  std::fflush(stdout);
 }
 
 // ---- generated ground programs (what grounding ProbLog's programs gives) ----
@@ -245,19 +248,22 @@ int main(int argc, char** argv) {
   CLI::App app{"bench_logic: ProbLog programs through the engine and the exact/sampling backends"};
   std::string dir = std::string(SEMAP_SHARED_DIR) + "/problog/bench";
   bool quick = false;
+  std::string only;
   int maxGrid = 14, maxHmm = 20000;
   app.add_option("--dir", dir, "folder of ProbLog2's benchmark programs and expected.tsv");
   app.add_flag("--quick", quick, "small sizes only");
+  app.add_option("--only", only, "regular expression: only the ProbLog programs whose name matches");
   app.add_option("--max-grid", maxGrid, "largest generated grid side");
   app.add_option("--max-hmm", maxHmm, "longest generated HMM");
   CLI11_PARSE(app, argc, argv);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (quick) {
     maxGrid = std::min(maxGrid, 9);
     maxHmm = std::min(maxHmm, 1000);
   }
 
   // ---- 1. ProbLog2's benchmark programs through reader, grounder and exact backend ----
-  std::printf("== ProbLog2's benchmark programs (%s): exact backend (OBDD, topdown order) ==\n", dir.c_str());
+  std::printf("== ProbLog2's benchmark programs (%s): exact backend (OBDD, order auto) ==\n", dir.c_str());
   std::printf("ProbLog2 ms = its in-process time from bench/README.md (faster backend); speed-up = that / our "
               "read+ground+compile+eval\n");
   const auto expected = readExpected(fs::path(dir) / "expected.tsv");
@@ -275,8 +281,9 @@ int main(int argc, char** argv) {
     return std::make_pair(fam, nums);
   };
   std::sort(files.begin(), files.end(), [&](const fs::path& a, const fs::path& b) { return familyKey(a) < familyKey(b); });
-  std::vector<Row> rows;
+  printHeader(true);
   for (const auto& file : files) {
+    if (!only.empty() && !std::regex_search(file.stem().string(), std::regex(only))) continue;
     Row row;
     row.name = file.stem().string();
     try {
@@ -289,7 +296,7 @@ int main(int argc, char** argv) {
         std::ostringstream os;
         sink.render(os);
         row.error = "read: " + os.str();
-        rows.push_back(row);
+        printRow(row, true);
         continue;
       }
       t0 = Clock::now();
@@ -304,14 +311,13 @@ int main(int argc, char** argv) {
     } catch (const semap::Error& e) {
       row.error = e.what();
     }
-    rows.push_back(row);
+    printRow(row, true);
   }
-  printRows(rows, true);
 
   // ---- 2. generated programs past ProbLog2's reach ----
   std::printf("\n== Generated ground programs (no read/ground): grid reachability and weather HMMs ==\n");
   std::printf("recomp/re = (compile + eval) / re-eval after changing every fact's probability\n");
-  rows.clear();
+  printHeader(false);
   for (int n = 4; n <= maxGrid; n += (n < 10 ? 1 : 2)) {
     semap::Rng rng = semap::Seeder(1).stream("grid", static_cast<uint64_t>(n));
     Row row;
@@ -320,7 +326,7 @@ int main(int argc, char** argv) {
     const GroundProgram gp = gridProgram(n, rng);
     row.ground = since(t0);
     runExact(gp, row);
-    rows.push_back(row);
+    printRow(row, false);
   }
   for (int t : {10, 100, 1000, 5000, 20000}) {
     if (t > maxHmm) break;
@@ -331,9 +337,8 @@ int main(int argc, char** argv) {
     const GroundProgram gp = hmmProgram(t, rng);
     row.ground = since(t0);
     runExact(gp, row);
-    rows.push_back(row);
+    printRow(row, false);
   }
-  printRows(rows, false);
 
   // ---- 3. variable orders ----
   std::printf("\n== Variable orders: compile ms / BDD nodes swept (limit 1M nodes) ==\n");
@@ -383,7 +388,7 @@ int main(int argc, char** argv) {
     sampleCases.emplace_back("hmm_10g", hmmProgram(10, rng2));
   }
   for (const auto& [name, gp] : sampleCases) {
-    auto ex = makeExact("topdown");
+    auto ex = makeExact("auto");
     ex.prepare(gp);
     const double exact = ex.marginals({}).marginals[0].probability;
     for (const char* method : {"likelihood", "rejection"}) {
