@@ -1,10 +1,125 @@
+// `semap run`: the paper's experiments (a coordinated run against the
+// simulated house, or the robustness sweep over the true error factor E).
+
+#include <iostream>
+#include <sstream>
+
 #include "commands.hpp"
+#include "semap/coordinate/experiment.hpp"
+#include "semap/core/error.hpp"
+#include "semap/dsl/loader.hpp"
 
 namespace semap::cli {
 
+namespace {
+
+struct RunOptions {
+  std::string world;
+  std::string out;
+  std::string scenario;
+  double errorFactor = 0;
+  int budget = 0;
+  std::string update = "program";
+  std::string resume;
+  std::string policies;
+  int stopAfter = 0;
+  bool noPlots = false;
+  bool quiet = false;
+  std::string sweep;
+  std::string vary;
+  int seeds = 0;
+};
+
+std::vector<double> parseList(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream s(text);
+  std::string item;
+  while (std::getline(s, item, ',')) {
+    try {
+      size_t used = 0;
+      out.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InputError("a number list: '" + item + "' is not a number (expected e.g. 1,1.5,2,3)");
+    }
+  }
+  return out;
+}
+
+/// The root seed: --seed, else the scenario's own `seed`, else a random one.
+uint64_t chooseSeed(const GlobalOptions& global, const RunOptions& run) {
+  if (global.seedGiven) return global.seed;
+  DiagnosticSink sink;
+  dsl::LoadOptions load;
+  load.scenario = run.scenario;
+  const auto w = dsl::loadWorld(run.world, sink, load);
+  if (sink.hasErrors()) throw InputError(sink.renderToString());
+  if (w.scenario && w.scenario->seedGiven) return w.scenario->seed;
+  return global.seed;
+}
+
+}  // namespace
+
 void registerRunCommands(CLI::App& app, GlobalOptions& options) {
-  (void)app;
-  (void)options;
+  if (!coordinate::experimentsAvailable()) return;  // registered only when it works
+  auto run = std::make_shared<RunOptions>();
+  auto* cmd = app.add_subcommand("run", "run an experiment: solve every partition, coordinate the robot in the "
+                                        "simulated house, write traces, a manifest and plots");
+  cmd->add_option("world", run->world, "the world file with a scenario (e.g. examples/apartment/static.world)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", run->out, "output folder (default runs/<world>-<scenario>-s<seed>-<time>)");
+  cmd->add_option("--scenario", run->scenario, "scenario to run (default: the file's first)");
+  cmd->add_option("--error-factor", run->errorFactor, "true sensor error rates = E x the modelled ones")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--budget", run->budget, "steps a partition's policy keeps control (overrides run.max_partition_steps)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--update", run->update, "global belief update: program (inference with evidence) or lift (Eq. 13)")
+      ->check(CLI::IsMember({"program", "lift"}))
+      ->capture_default_str();
+  cmd->add_option("--resume", run->resume, "continue from a checkpoint.json (same world, config and seed)");
+  cmd->add_option("--policies", run->policies, "reuse the policies of a policies.json where model, solver and parameters match")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--stop-after", run->stopAfter, "stop after N steps, leaving a checkpoint (as if interrupted)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-plots", run->noPlots, "do not draw plots");
+  cmd->add_flag("--quiet", run->quiet, "no summary on stdout");
+  cmd->add_option("--sweep-error", run->sweep, "robustness sweep: comma-separated error factors, e.g. 1,1.5,2,3");
+  cmd->add_option("--vary", run->vary,
+                  "sensitivity sweep: PARAM=V1,V2,... with PARAM one of decay, false_positive, detection, "
+                  "commit_reward, move_cost, budget");
+  cmd->add_option("--seeds", run->seeds, "sweep: runs per error factor (default run.runs, at least 4)")
+      ->check(CLI::PositiveNumber);
+  cmd->callback([run, &options] {
+    coordinate::ExperimentOptions o;
+    o.config = runConfigFor(options.configFile, options.overrides);
+    o.scenario = run->scenario;
+    if (run->errorFactor > 0) o.errorFactor = run->errorFactor;
+    if (run->budget > 0) o.episodeBudget = run->budget;
+    o.update = coordinate::parseGlobalUpdate(run->update);
+    o.outDir = run->out;
+    o.resume = run->resume;
+    o.policies = run->policies;
+    o.stopAfter = run->stopAfter;
+    o.plots = !run->noPlots;
+    o.quiet = run->quiet;
+    GlobalOptions chosen = options;
+    chosen.seed = chooseSeed(options, *run);
+    o.seed = chosen.seed;
+    announceSeed(chosen);
+    const int sweepSeeds = run->seeds > 0 ? run->seeds : std::max<int>(4, static_cast<int>(o.config.run.getInt("runs")));
+    if (!run->vary.empty()) {
+      const auto eq = run->vary.find('=');
+      if (eq == std::string::npos) throw InputError("--vary: expected PARAM=V1,V2,... (e.g. decay=0.005,0.01,0.02)");
+      coordinate::runSensitivity(run->world, o, run->vary.substr(0, eq), parseList(run->vary.substr(eq + 1)),
+                                 sweepSeeds);
+    } else if (!run->sweep.empty()) {
+      const int seeds = sweepSeeds;
+      coordinate::runSweep(run->world, o, parseList(run->sweep), seeds);
+    } else {
+      coordinate::runExperiment(run->world, o);
+    }
+  });
 }
 
 }  // namespace semap::cli

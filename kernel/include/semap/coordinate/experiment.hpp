@@ -1,0 +1,115 @@
+#pragma once
+/// @file The paper's experiments end to end: a world file in; partitions,
+/// compiled POMDP-IRs, policies solved in parallel, a coordinated run against
+/// the simulated house; traces, a manifest, plots and a summary out. Also the
+/// robustness sweep over the true sensor's error factor E.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "semap/coordinate/coordinator.hpp"
+#include "semap/coordinate/trace.hpp"
+#include "semap/plugin/config.hpp"
+
+namespace semap::coordinate {
+
+/// True when this build can run experiments (it has the world compiler).
+bool experimentsAvailable();
+
+/// What a run is asked to do beyond the run configuration.
+struct ExperimentOptions {
+  RunConfig config = RunConfig::fromOverrides({});  ///< plugins, [solver] termination, [run] keys
+  std::string scenario;                    ///< scenario name; empty = the file's first
+  std::optional<double> errorFactor;       ///< override the scenario's E
+  std::optional<int> episodeBudget;        ///< override [run] max_partition_steps
+  GlobalUpdate update = GlobalUpdate::Program;
+  uint64_t seed = 1;                       ///< root seed (solvers, simulator)
+  std::string outDir;                      ///< empty: [run] out, else runs/<world>-<scenario>-s<seed>
+  std::string resume;                      ///< a checkpoint to resume from
+  std::string policies;                    ///< a policies.json whose policies are reused where identities match
+  int stopAfter = 0;                       ///< > 0: stop (checkpointed) after this many steps, as if interrupted
+  bool plots = true;
+  bool quiet = false;                      ///< no summary on stdout
+  /// Applied to the loaded world before it is compiled (the sensitivity sweep's parameter).
+  std::function<void(world::WorldModel&)> adjustWorld;
+};
+
+/// How one partition's policy was obtained.
+struct SolveInfo {
+  std::string partition;
+  size_t states = 0;
+  size_t actions = 0;
+  size_t observations = 0;
+  size_t alphaVectors = 0;
+  double seconds = 0;
+  double lowerBound = 0;
+  std::optional<double> upperBound;
+  std::string status;
+  bool cached = false;  ///< loaded from policies.json instead of solved
+};
+
+/// A world loaded, partitioned, compiled and solved: everything runs share.
+struct PreparedWorld {
+  world::WorldModel world;
+  std::vector<PartitionPolicy> partitions;
+  std::vector<SolveInfo> solves;
+  std::vector<std::string> inputHashes;  ///< "file: fnv1a" for every file read
+};
+
+/// Loads `worldPath` (InputError with every diagnostic on bad input),
+/// partitions it, compiles every partition and solves them in parallel with
+/// the configured solver; policies found in `policyCache` (policies.json)
+/// with the same identity are reused.
+PreparedWorld prepareWorld(const std::string& worldPath, const ExperimentOptions& options,
+                           const std::string& policyCache = {});
+
+/// Writes the policies with their identities (for resume and reuse).
+void savePolicies(const std::string& path, const std::vector<PartitionPolicy>& partitions);
+
+/// What one run produced.
+struct ExperimentResult {
+  std::string outDir;
+  Trace trace;
+  TraceSummary summary;
+  bool plotted = false;
+};
+
+/// One coordinated run of `prepared` (its scenario, E overridden when given),
+/// no files written; `seedIndex` picks the simulator's stream.
+Trace simulate(const PreparedWorld& prepared, const ExperimentOptions& options, uint64_t seedIndex = 0);
+
+/// The whole experiment: prepare, run (resuming if asked), write steps.csv,
+/// decisions.csv, manifest.json, summary.txt, plots; print the summary.
+ExperimentResult runExperiment(const std::string& worldPath, const ExperimentOptions& options);
+
+/// One point of the robustness sweep.
+struct SweepPoint {
+  double errorFactor = 1;
+  std::vector<double> meanHellinger;  ///< per seed
+  double mean = 0;
+  double standardDeviation = 0;
+};
+
+/// Runs every (E, seed) pair in parallel with the policies solved once (the
+/// modelled sensor does not change with E), writes sweep.csv,
+/// sweep_summary.csv, sweep_curves.dat, plots (Fig. 4e/4f) and a manifest
+/// into the output folder, and prints a table.
+std::vector<SweepPoint> runSweep(const std::string& worldPath, const ExperimentOptions& options,
+                                 const std::vector<double>& errorFactors, int seeds);
+
+/// The parameters the sensitivity sweep can vary: decay (lambda, per step),
+/// false_positive, detection (the sensor's maximum), commit_reward (R_c),
+/// move_cost (per metre), budget (steps per episode).
+const std::vector<std::string>& sensitivityParameters();
+
+/// For each value of `parameter`: compile and solve again (except for
+/// `budget`), run `seeds` seeds, and record the mean Hellinger distance.
+/// Writes sensitivity.csv, sensitivity_summary.csv, a plot and a manifest;
+/// prints a table. Throws InputError on an unknown parameter.
+std::vector<SweepPoint> runSensitivity(const std::string& worldPath, const ExperimentOptions& options,
+                                       const std::string& parameter, const std::vector<double>& values, int seeds);
+
+}  // namespace semap::coordinate

@@ -1,0 +1,635 @@
+// The experiments end to end (see experiment.hpp).
+//
+// Transitional: the experiments need the world compiler
+// (kernel/src/compile/compiler.cpp, Compiler and makePartitions). Until that
+// file is in the tree this file compiles the fallback at its end, whose entry
+// points throw and experimentsAvailable() says false, so the kernel links and
+// `semap run` stays unregistered. Remove the guard once the compiler is in.
+
+#include "semap/coordinate/experiment.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "semap/compile/compiler.hpp"
+#include "semap/coordinate/metrics.hpp"
+#include "semap/core/error.hpp"
+#include "semap/core/log.hpp"
+#include "semap/core/parallel.hpp"
+#include "semap/core/seeder.hpp"
+#include "semap/core/version.hpp"
+#include "semap/dsl/loader.hpp"
+#include "semap/sim/simulator.hpp"
+
+#if __has_include("../compile/compiler.cpp")
+namespace semap::coordinate {
+
+bool experimentsAvailable() { return true; }
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+world::WorldModel loadChecked(const std::string& path, const ExperimentOptions& options) {
+  DiagnosticSink sink;
+  dsl::LoadOptions load;
+  load.scenario = options.scenario;
+  load.sensorErrorFactor = options.errorFactor;
+  world::WorldModel w = dsl::loadWorld(path, sink, load);
+  if (sink.hasErrors()) throw InputError(sink.renderToString());
+  if (!w.scenario)
+    throw InputError(path + ": the world declares no scenario: `semap run` needs one (the true house to simulate)");
+  return w;
+}
+
+std::string solverIdentityText(const RunConfig& config, uint64_t solverSeed) {
+  std::ostringstream s;
+  s << config.solver.name << '|';
+  for (const auto& [k, v] : config.solver.values.values()) s << k << '=' << semap::toString(v) << ';';
+  s << '|';
+  for (const auto& [k, v] : config.solve.values()) s << k << '=' << semap::toString(v) << ';';
+  s << '|' << solverSeed;
+  return s.str();
+}
+
+nlohmann::json policyToJson(const PartitionPolicy& p) {
+  nlohmann::json vectors = nlohmann::json::array();
+  for (const auto& a : p.policy.vectors) {
+    std::vector<double> values(a.values.data(), a.values.data() + a.values.size());
+    vectors.push_back({{"action", a.action}, {"ir", a.irChoices}, {"values", values}});
+  }
+  return {{"partition", p.compiled.partition.name},
+          {"identity", p.identity},
+          {"states", p.policy.numStates},
+          {"vectors", vectors}};
+}
+
+/// Policies from a policies.json, by identity.
+std::map<std::string, pomdp::Policy> loadPolicyCache(const std::string& path) {
+  std::map<std::string, pomdp::Policy> out;
+  if (path.empty() || !fs::exists(path)) return out;
+  try {
+    std::ifstream in(path);
+    nlohmann::json j;
+    in >> j;
+    for (const auto& p : j.at("policies")) {
+      pomdp::Policy policy;
+      policy.numStates = p.at("states").get<int>();
+      for (const auto& v : p.at("vectors")) {
+        pomdp::AlphaVector a;
+        a.action = v.at("action").get<int>();
+        a.irChoices = v.at("ir").get<std::vector<int>>();
+        const auto values = v.at("values").get<std::vector<double>>();
+        a.values = Eigen::Map<const pomdp::Vector>(values.data(), static_cast<Eigen::Index>(values.size()));
+        policy.vectors.push_back(std::move(a));
+      }
+      out[p.at("identity").get<std::string>()] = std::move(policy);
+    }
+  } catch (const std::exception& e) {
+    log::warn("ignoring the policy cache {}: {}", path, e.what());
+    out.clear();
+  }
+  return out;
+}
+
+CoordinatorSettings settingsFor(const world::WorldModel& w, const ExperimentOptions& options) {
+  CoordinatorSettings s;
+  s.task = w.objective.kind == world::Objective::Kind::Task;
+  s.carried = w.objective.carried;
+  s.target = w.objective.target;
+  s.episodeBudget = options.episodeBudget ? *options.episodeBudget
+                                          : static_cast<int>(options.config.run.getInt("max_partition_steps"));
+  const int steps = static_cast<int>(options.config.run.getInt("steps"));
+  s.steps = steps > 0 ? steps : w.scenario->steps;
+  s.decayRate = w.belief.decayRate;
+  s.update = options.update;
+  return s;
+}
+
+std::vector<std::string> partitionNames(const PreparedWorld& p) {
+  std::vector<std::string> names;
+  for (const auto& part : p.partitions) names.push_back(part.compiled.partition.name);
+  return names;
+}
+
+std::string timestamp() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
+  return buf;
+}
+
+std::string defaultOut(const ExperimentOptions& options, const world::WorldModel& w, const std::string& kind) {
+  if (!options.outDir.empty()) return options.outDir;
+  const std::string configured = options.config.run.getString("out");
+  if (!configured.empty()) return configured;
+  return "runs/" + w.name + "-" + (w.scenario ? w.scenario->name : kind) + "-s" + std::to_string(options.seed) + "-" +
+         timestamp();
+}
+
+nlohmann::json manifestBase(const PreparedWorld& prepared, const ExperimentOptions& options, const std::string& worldPath) {
+  nlohmann::json m;
+  m["semap_version"] = SEMAP_VERSION_STRING;
+  m["world"] = worldPath;
+  m["world_name"] = prepared.world.name;
+  m["scenario"] = prepared.world.scenario ? prepared.world.scenario->name : "";
+  m["error_factor"] = prepared.world.scenario ? prepared.world.scenario->sensorErrorFactor : 1.0;
+  m["inputs"] = prepared.inputHashes;
+  m["seed"] = options.seed;
+  m["config"] = options.config.toToml();
+  m["global_update"] = toString(options.update);
+  m["plugins"] = {{"solver", options.config.solver.name},
+                  {"inference", options.config.inference.name},
+                  {"partitioner", prepared.world.partitions.empty() ? prepared.world.partitioner : "explicit"}};
+  nlohmann::json parts = nlohmann::json::array();
+  for (size_t n = 0; n < prepared.partitions.size(); ++n) {
+    const auto& s = prepared.solves[n];
+    nlohmann::json j = {{"name", s.partition},
+                        {"states", s.states},
+                        {"actions", s.actions},
+                        {"observations", s.observations},
+                        {"alpha_vectors", s.alphaVectors},
+                        {"solve_seconds", s.seconds},
+                        {"lower_bound", s.lowerBound},
+                        {"status", s.status},
+                        {"cached", s.cached},
+                        {"identity", prepared.partitions[n].identity}};
+    if (s.upperBound) j["upper_bound"] = *s.upperBound;
+    parts.push_back(j);
+  }
+  m["partitions"] = parts;
+  return m;
+}
+
+void writeJson(const std::string& path, const nlohmann::json& j) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Error("cannot write '" + tmp + "'");
+    out << j.dump(2) << "\n";
+  }
+  fs::rename(tmp, path);
+}
+
+std::string summaryText(const PreparedWorld& prepared, const TraceSummary& s, const ExperimentOptions& options) {
+  const auto& w = prepared.world;
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(3);
+  out << "world " << w.name << ", scenario " << w.scenario->name << ", E = " << w.scenario->sensorErrorFactor
+      << ", seed " << options.seed << ", " << s.steps << " steps, update " << toString(options.update) << "\n";
+  out << "mean Hellinger distance " << s.meanHellinger << " (";
+  for (size_t i = 0; i < w.objects.size(); ++i)
+    out << (i ? ", " : "") << w.objects[i].name << " " << s.meanHellingerPerObject[i];
+  out << "); final";
+  for (size_t i = 0; i < w.objects.size(); ++i) out << " " << w.objects[i].name << " " << s.finalHellinger[i];
+  out << "\n";
+  out << "episodes per partition:";
+  for (size_t n = 0; n < prepared.partitions.size(); ++n)
+    out << " " << prepared.partitions[n].compiled.partition.name << " " << s.episodesPerPartition[n] << " ("
+        << s.stepsPerPartition[n] << " steps)";
+  out << "\n";
+  for (const auto& r : s.recoveries)
+    out << "change at step " << r.step << ": " << w.objects[r.object].name << " H " << r.before << " -> peak "
+        << r.peak << ", recovered (H <= 0.5) after "
+        << (r.stepsToRecover >= 0 ? std::to_string(r.stepsToRecover) + " steps" : std::string("never")) << "\n";
+  if (w.objective.kind == world::Objective::Kind::Task) {
+    out << "task " << w.objects[w.objective.carried].name << " next to " << w.objects[w.objective.target].name << ": "
+        << (s.taskCompleted ? "completed at step " + std::to_string(s.taskCompletedStep) : std::string("NOT completed"));
+    out << (s.graspStep >= 0 ? ", grasped at step " + std::to_string(s.graspStep) : std::string(", never grasped"))
+        << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace
+
+void savePolicies(const std::string& path, const std::vector<PartitionPolicy>& partitions) {
+  nlohmann::json j;
+  j["format"] = "semap-policies";
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& p : partitions) arr.push_back(policyToJson(p));
+  j["policies"] = arr;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Error("cannot write '" + tmp + "'");
+    out << j.dump() << "\n";
+  }
+  fs::rename(tmp, path);
+}
+
+PreparedWorld prepareWorld(const std::string& worldPath, const ExperimentOptions& options,
+                           const std::string& policyCache) {
+  PreparedWorld prepared;
+  prepared.world = loadChecked(worldPath, options);
+  world::WorldModel& w = prepared.world;
+  if (options.adjustWorld) options.adjustWorld(w);
+  const auto files = w.files.empty() ? std::vector<std::string>{worldPath} : w.files;
+  for (const auto& f : files) prepared.inputHashes.push_back(f + ": " + fingerprint(readText(f)));
+
+  // The run configuration's partitioner wins over the world's only when it was set (--config/--set).
+  const bool configured = !options.config.partitioner.location.file.empty();
+  const std::vector<world::Partition> parts =
+      compile::makePartitions(w, configured ? options.config.partitioner.name : std::string());
+
+  auto backend = options.config.makeInferenceBackend();
+  compile::Compiler compiler(w, backend);
+  prepared.partitions.resize(parts.size());
+  for (size_t n = 0; n < parts.size(); ++n) prepared.partitions[n].compiled = compiler.compilePartition(parts[n]);
+
+  const auto cache = loadPolicyCache(policyCache);
+  const Seeder solverSeeds = Seeder(options.seed).child("solver");
+  const pomdp::Termination termination = options.config.termination();
+  prepared.solves.resize(parts.size());
+  for (size_t n = 0; n < parts.size(); ++n) {
+    auto& p = prepared.partitions[n];
+    const uint64_t seed = solverSeeds.seedFor(parts[n].name);
+    p.identity =
+        fingerprint(modelFingerprint(p.compiled.model) + "|" + solverIdentityText(options.config, seed));
+    auto& info = prepared.solves[n];
+    info.partition = parts[n].name;
+    info.states = static_cast<size_t>(p.compiled.model.numStates());
+    info.actions = static_cast<size_t>(p.compiled.model.numActions());
+    info.observations = static_cast<size_t>(p.compiled.model.numObservations());
+    auto hit = cache.find(p.identity);
+    if (hit != cache.end() && hit->second.numStates == p.compiled.model.numStates()) {
+      p.policy = hit->second;
+      info.cached = true;
+      info.status = "cached";
+      info.alphaVectors = p.policy.size();
+    }
+  }
+  // Solve the rest in parallel, one solver instance per partition.
+  std::mutex logMutex;
+  parallel::forEach(0, parts.size(), [&](size_t n) {
+    auto& p = prepared.partitions[n];
+    auto& info = prepared.solves[n];
+    if (info.cached) return;
+    auto solver = options.config.makeSolver();
+    const pomdp::Model& model = p.compiled.model;
+    SolveResult result = solver->solve(model, model.initialBelief, termination, solverSeeds.seedFor(parts[n].name));
+    if (result.status == pomdp::SolveStatus::Failed || result.policy.empty())
+      throw PluginError(options.config.solver.name,
+                        "could not solve partition '" + parts[n].name + "': " + result.message);
+    p.policy = std::move(result.policy);
+    info.alphaVectors = p.policy.size();
+    info.seconds = result.seconds;
+    info.lowerBound = result.lowerBound;
+    info.upperBound = result.upperBound;
+    info.status = pomdp::toString(result.status);
+    std::lock_guard<std::mutex> lock(logMutex);
+    log::info("partition {}: |S| = {}, {} vectors, {:.2f} s, {}", parts[n].name, info.states, info.alphaVectors,
+              info.seconds, info.status);
+  });
+  return prepared;
+}
+
+namespace {
+
+/// The coordinator of one run: its simulator, compiler (for the program posterior) and loop.
+struct RunParts {
+  world::WorldModel world;  ///< the prepared world with this run's E
+  std::unique_ptr<compile::Compiler> compiler;
+  std::unique_ptr<sim::Simulator> simulator;
+  std::unique_ptr<Coordinator> loop;
+};
+
+std::unique_ptr<RunParts> makeRun(const PreparedWorld& prepared, const ExperimentOptions& options,
+                                  uint64_t seedIndex) {
+  auto run = std::make_unique<RunParts>();
+  run->world = prepared.world;
+  if (options.errorFactor) run->world.scenario->sensorErrorFactor = *options.errorFactor;
+  const Seeder seeder = Seeder(options.seed).child("run").child(std::to_string(seedIndex));
+  run->simulator = std::make_unique<sim::Simulator>(run->world, *run->world.scenario, seeder);
+  PosteriorFunction posterior;
+  if (options.update == GlobalUpdate::Program) {
+    run->compiler = std::make_unique<compile::Compiler>(run->world, options.config.makeInferenceBackend());
+    compile::Compiler* compiler = run->compiler.get();
+    posterior = [compiler](const compile::GlobalBelief& prior, const std::vector<compile::Observation>& obs) {
+      return compiler->posterior(prior, obs);
+    };
+  }
+  run->loop = std::make_unique<Coordinator>(run->world, prepared.partitions, *run->simulator,
+                                            settingsFor(run->world, options), posterior);
+  return run;
+}
+
+}  // namespace
+
+Trace simulate(const PreparedWorld& prepared, const ExperimentOptions& options, uint64_t seedIndex) {
+  auto run = makeRun(prepared, options, seedIndex);
+  run->loop->run();
+  return run->loop->trace();
+}
+
+ExperimentResult runExperiment(const std::string& worldPath, const ExperimentOptions& options) {
+  ExperimentResult result;
+  std::string out;
+  std::string cache;
+  if (!options.resume.empty()) {
+    if (!fs::exists(options.resume)) throw InputError(options.resume + ": no such checkpoint");
+    out = options.outDir.empty() ? fs::path(options.resume).parent_path().string() : options.outDir;
+    cache = (fs::path(options.resume).parent_path() / "policies.json").string();
+  }
+  if (!options.policies.empty()) {
+    if (!fs::exists(options.policies)) throw InputError(options.policies + ": no such policies file");
+    cache = options.policies;
+  }
+  PreparedWorld prepared = prepareWorld(worldPath, options, cache);
+  if (out.empty()) out = defaultOut(options, prepared.world, "run");
+  fs::create_directories(out);
+  result.outDir = out;
+  savePolicies(out + "/policies.json", prepared.partitions);
+
+  auto run = makeRun(prepared, options, 0);
+  Coordinator& loop = *run->loop;
+  if (!options.resume.empty()) loop.loadCheckpoint(options.resume);
+  const int every = static_cast<int>(options.config.run.getInt("checkpoint_every"));
+  const std::string checkpoint = out + "/checkpoint.json";
+  int nextCheckpoint = every > 0 ? (loop.step() / every + 1) * every : -1;
+  bool interrupted = false;
+  while (!loop.finished()) {
+    loop.macroStep();
+    if (every > 0 && loop.step() >= nextCheckpoint) {
+      loop.saveCheckpoint(checkpoint);
+      nextCheckpoint = (loop.step() / every + 1) * every;
+    }
+    if (options.stopAfter > 0 && loop.step() >= options.stopAfter && !loop.finished()) {
+      loop.saveCheckpoint(checkpoint);
+      interrupted = true;
+      break;
+    }
+  }
+  result.trace = loop.trace();
+  const auto names = partitionNames(prepared);
+  result.summary = summarize(prepared.world, names.size(), result.trace);
+  writeStepCsv(out + "/steps.csv", prepared.world, names, result.trace);
+  writeDecisionCsv(out + "/decisions.csv", names, result.trace);
+
+  nlohmann::json manifest = manifestBase(prepared, options, worldPath);
+  manifest["kind"] = "run";
+  manifest["steps"] = result.summary.steps;
+  manifest["interrupted"] = interrupted;
+  manifest["resumed_from"] = options.resume;
+  manifest["mean_hellinger"] = result.summary.meanHellinger;
+  manifest["task_completed"] = result.summary.taskCompleted;
+  manifest["outputs"] = {"steps.csv", "decisions.csv", "summary.txt", "policies.json", "hellinger.png",
+                         "hellinger.svg", "values.png", "values.svg"};
+  writeJson(out + "/manifest.json", manifest);
+
+  const std::string text = summaryText(prepared, result.summary, options) + (interrupted ? "interrupted: resume with --resume " + checkpoint + "\n" : "");
+  {
+    std::ofstream s(out + "/summary.txt");
+    s << text;
+  }
+  if (options.plots) {
+    const std::string& sc = prepared.world.scenario->name;
+    const std::string label = sc == "static"    ? "4a/4b"
+                              : sc == "dynamic" ? "4c/4d"
+                              : sc == "fig4g"   ? "4g/4g (values)"
+                              : sc == "fig4h"   ? "4h/4h (values)"
+                                                : sc + "/" + sc + " (values)";
+    const auto plots = tracePlots(out, prepared.world, names, result.trace, label);
+    result.plotted = drawPlots(out, plots);
+  }
+  if (!options.quiet) std::cout << text << "outputs in " << out << "\n";
+  return result;
+}
+
+std::vector<SweepPoint> runSweep(const std::string& worldPath, const ExperimentOptions& options,
+                                 const std::vector<double>& errorFactors, int seeds) {
+  if (errorFactors.empty()) throw InputError("the sweep needs at least one error factor");
+  if (seeds < 1) throw InputError("the sweep needs at least one seed");
+  for (double e : errorFactors)
+    if (!(e > 0) || !std::isfinite(e)) throw InputError("error factor " + std::to_string(e) + " is not positive");
+  ExperimentOptions base = options;
+  base.errorFactor.reset();
+  PreparedWorld prepared = prepareWorld(worldPath, base, options.policies);
+  const std::string out = defaultOut(options, prepared.world, "sweep");
+  fs::create_directories(out);
+
+  const size_t runs = errorFactors.size() * static_cast<size_t>(seeds);
+  std::vector<Trace> traces(runs);
+  parallel::forEach(0, runs, [&](size_t k) {
+    ExperimentOptions o = base;
+    o.errorFactor = errorFactors[k / static_cast<size_t>(seeds)];
+    traces[k] = simulate(prepared, o, k % static_cast<size_t>(seeds));
+  });
+
+  std::vector<SweepPoint> points;
+  std::ofstream csv(out + "/sweep.csv");
+  csv << "error_factor,seed,mean_hellinger\n" << std::setprecision(10);
+  size_t maxSteps = 0;
+  for (const auto& t : traces) maxSteps = std::max(maxSteps, t.steps.size());
+  std::vector<std::vector<double>> curves(errorFactors.size(), std::vector<double>(maxSteps, 0.0));
+  for (size_t e = 0; e < errorFactors.size(); ++e) {
+    SweepPoint p;
+    p.errorFactor = errorFactors[e];
+    for (int s = 0; s < seeds; ++s) {
+      const Trace& t = traces[e * static_cast<size_t>(seeds) + static_cast<size_t>(s)];
+      const double m = summarize(prepared.world, prepared.partitions.size(), t).meanHellinger;
+      p.meanHellinger.push_back(m);
+      csv << p.errorFactor << ',' << s << ',' << m << "\n";
+      for (size_t k = 0; k < t.steps.size(); ++k) {
+        double h = 0;
+        for (double v : t.steps[k].hellinger) h += v / static_cast<double>(t.steps[k].hellinger.size());
+        curves[e][k] += h / seeds;
+      }
+    }
+    for (double m : p.meanHellinger) p.mean += m / seeds;
+    for (double m : p.meanHellinger) p.standardDeviation += (m - p.mean) * (m - p.mean);
+    p.standardDeviation = seeds > 1 ? std::sqrt(p.standardDeviation / (seeds - 1)) : 0.0;
+    points.push_back(p);
+  }
+  {
+    std::ofstream s(out + "/sweep_summary.csv");
+    s << "error_factor,runs,mean_hellinger,sd\n" << std::setprecision(10);
+    for (const auto& p : points) s << p.errorFactor << ',' << seeds << ',' << p.mean << ',' << p.standardDeviation << "\n";
+    std::ofstream d(out + "/sweep_summary.dat");
+    d << "# error_factor mean sd\n";
+    for (const auto& p : points) d << p.errorFactor << ' ' << p.mean << ' ' << p.standardDeviation << "\n";
+    std::ofstream c(out + "/sweep_curves.dat");
+    c << "# step";
+    for (double e : errorFactors) c << " E=" << e;
+    c << "\n";
+    for (size_t k = 0; k < maxSteps; ++k) {
+      c << k;
+      for (size_t e = 0; e < errorFactors.size(); ++e) c << ' ' << curves[e][k];
+      c << "\n";
+    }
+  }
+  nlohmann::json manifest = manifestBase(prepared, options, worldPath);
+  manifest["kind"] = "sweep";
+  manifest["error_factors"] = errorFactors;
+  manifest["seeds"] = seeds;
+  nlohmann::json res = nlohmann::json::array();
+  for (const auto& p : points) res.push_back({{"error_factor", p.errorFactor}, {"mean", p.mean}, {"sd", p.standardDeviation}, {"per_seed", p.meanHellinger}});
+  manifest["results"] = res;
+  manifest["outputs"] = {"sweep.csv", "sweep_summary.csv", "sweep_curves.dat", "robustness_mean.png",
+                         "robustness_mean.svg", "robustness_curves.png", "robustness_curves.svg"};
+  writeJson(out + "/manifest.json", manifest);
+  if (options.plots) {
+    std::vector<std::string> curveNames;
+    for (double e : errorFactors) {
+      std::ostringstream n;
+      n << "E = " << e;
+      curveNames.push_back(n.str());
+    }
+    drawPlots(out, {{"robustness_mean", "Fig. 4e: mean Hellinger distance over the run vs. the true error factor E (" +
+                                            std::to_string(seeds) + " seeds, mean +- sd)",
+                     "E", "mean Hellinger distance", "sweep_summary.dat", {"mean Hellinger"}, true, true, 0, 1},
+                    {"robustness_curves", "Fig. 4f: Hellinger distance (mean over objects and seeds) per E", "step",
+                     "Hellinger distance", "sweep_curves.dat", curveNames, false, false, 0, 1}});
+  }
+  if (!options.quiet) {
+    std::cout << "robustness sweep: " << prepared.world.name << ", scenario " << prepared.world.scenario->name << ", "
+              << seeds << " seeds per E\n";
+    std::cout << "      E   mean H      sd\n" << std::fixed << std::setprecision(3);
+    for (const auto& p : points)
+      std::cout << std::setw(7) << p.errorFactor << std::setw(9) << p.mean << std::setw(8) << p.standardDeviation << "\n";
+    std::cout << "outputs in " << out << "\n";
+  }
+  return points;
+}
+
+const std::vector<std::string>& sensitivityParameters() {
+  static const std::vector<std::string> names{"decay", "false_positive", "detection", "commit_reward", "move_cost",
+                                              "budget"};
+  return names;
+}
+
+std::vector<SweepPoint> runSensitivity(const std::string& worldPath, const ExperimentOptions& options,
+                                       const std::string& parameter, const std::vector<double>& values, int seeds) {
+  const auto& names = sensitivityParameters();
+  if (std::find(names.begin(), names.end(), parameter) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw InputError("--vary: unknown parameter '" + parameter + "' (one of " + list + ")");
+  }
+  if (values.empty()) throw InputError("--vary needs at least one value");
+  if (seeds < 1) throw InputError("the sensitivity sweep needs at least one seed");
+  std::vector<SweepPoint> points;
+  std::string out;
+  std::vector<std::vector<double>> perValue(values.size());
+  nlohmann::json runs = nlohmann::json::array();
+  for (size_t v = 0; v < values.size(); ++v) {
+    const double x = values[v];
+    ExperimentOptions o = options;
+    if (parameter == "budget") {
+      if (x < 1) throw InputError("--vary budget: " + std::to_string(x) + " is below 1 step");
+      o.episodeBudget = static_cast<int>(std::lround(x));
+    } else {
+      o.adjustWorld = [parameter, x](world::WorldModel& w) {
+        if (parameter == "decay") w.belief.decayRate = x;
+        if (parameter == "false_positive") w.sensor.falsePositive = x;
+        if (parameter == "detection") w.sensor.maxDetection = x;
+        if (parameter == "commit_reward") w.objective.commitReward = x;
+        if (parameter == "move_cost") w.robot.moveCostPerMetre = x;
+      };
+    }
+    const PreparedWorld prepared = prepareWorld(worldPath, o);
+    if (out.empty()) out = defaultOut(options, prepared.world, "sensitivity");
+    std::vector<Trace> traces(static_cast<size_t>(seeds));
+    parallel::forEach(0, traces.size(), [&](size_t k) { traces[k] = simulate(prepared, o, k); });
+    SweepPoint p;
+    p.errorFactor = x;
+    for (const auto& t : traces)
+      p.meanHellinger.push_back(summarize(prepared.world, prepared.partitions.size(), t).meanHellinger);
+    for (double m : p.meanHellinger) p.mean += m / seeds;
+    for (double m : p.meanHellinger) p.standardDeviation += (m - p.mean) * (m - p.mean);
+    p.standardDeviation = seeds > 1 ? std::sqrt(p.standardDeviation / (seeds - 1)) : 0.0;
+    points.push_back(p);
+    runs.push_back({{"value", x}, {"mean", p.mean}, {"sd", p.standardDeviation}, {"per_seed", p.meanHellinger},
+                    {"partitions", manifestBase(prepared, o, worldPath)["partitions"]}});
+  }
+  fs::create_directories(out);
+  {
+    std::ofstream csv(out + "/sensitivity.csv");
+    csv << "parameter,value,seed,mean_hellinger\n" << std::setprecision(10);
+    for (const auto& p : points)
+      for (size_t s = 0; s < p.meanHellinger.size(); ++s)
+        csv << parameter << ',' << p.errorFactor << ',' << s << ',' << p.meanHellinger[s] << "\n";
+    std::ofstream sum(out + "/sensitivity_summary.csv");
+    sum << "parameter,value,runs,mean_hellinger,sd\n" << std::setprecision(10);
+    for (const auto& p : points)
+      sum << parameter << ',' << p.errorFactor << ',' << seeds << ',' << p.mean << ',' << p.standardDeviation << "\n";
+    std::ofstream d(out + "/sensitivity.dat");
+    d << "# " << parameter << " mean sd\n";
+    for (const auto& p : points) d << p.errorFactor << ' ' << p.mean << ' ' << p.standardDeviation << "\n";
+  }
+  nlohmann::json manifest;
+  manifest["semap_version"] = SEMAP_VERSION_STRING;
+  manifest["kind"] = "sensitivity";
+  manifest["world"] = worldPath;
+  manifest["parameter"] = parameter;
+  manifest["seed"] = options.seed;
+  manifest["seeds"] = seeds;
+  manifest["config"] = options.config.toToml();
+  manifest["results"] = runs;
+  writeJson(out + "/manifest.json", manifest);
+  if (options.plots)
+    drawPlots(out, {{"sensitivity", "mean Hellinger distance vs " + parameter + " (" + std::to_string(seeds) +
+                                        " seeds, mean +- sd)",
+                     parameter, "mean Hellinger distance", "sensitivity.dat", {"mean Hellinger"}, true, true, 0, 1}});
+  if (!options.quiet) {
+    std::cout << "sensitivity of the mean Hellinger distance to " << parameter << " (" << seeds << " seeds)\n"
+              << std::fixed << std::setprecision(3);
+    for (const auto& p : points)
+      std::cout << std::setw(10) << p.errorFactor << std::setw(9) << p.mean << std::setw(8) << p.standardDeviation
+                << "\n";
+    std::cout << "outputs in " << out << "\n";
+  }
+  return points;
+}
+
+}  // namespace semap::coordinate
+
+#else  // no world compiler in this tree yet
+
+namespace semap::coordinate {
+
+namespace {
+[[noreturn]] void missingCompiler() {
+  throw Error("semap run needs the world compiler (kernel/src/compile/compiler.cpp), which this build lacks");
+}
+}  // namespace
+
+bool experimentsAvailable() { return false; }
+PreparedWorld prepareWorld(const std::string&, const ExperimentOptions&, const std::string&) { missingCompiler(); }
+void savePolicies(const std::string&, const std::vector<PartitionPolicy>&) { missingCompiler(); }
+Trace simulate(const PreparedWorld&, const ExperimentOptions&, uint64_t) { missingCompiler(); }
+ExperimentResult runExperiment(const std::string&, const ExperimentOptions&) { missingCompiler(); }
+std::vector<SweepPoint> runSweep(const std::string&, const ExperimentOptions&, const std::vector<double>&, int) {
+  missingCompiler();
+}
+const std::vector<std::string>& sensitivityParameters() {
+  static const std::vector<std::string> names;
+  return names;
+}
+std::vector<SweepPoint> runSensitivity(const std::string&, const ExperimentOptions&, const std::string&,
+                                       const std::vector<double>&, int) {
+  missingCompiler();
+}
+
+}  // namespace semap::coordinate
+
+#endif
