@@ -1,10 +1,198 @@
+// semap compile / semap stats: a world file becomes its ProbLog program and
+// one POMDP-IR per partition.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
 #include "commands.hpp"
+#include "semap/compile/compiler.hpp"
+#include "semap/core/error.hpp"
+#include "semap/dsl/loader.hpp"
+#include "semap/plugin/loader.hpp"
+#include "semap/pomdp/io.hpp"
+#include "semap/pomdp/pomdpx.hpp"
 
 namespace semap::cli {
+namespace {
+
+struct CompileOptions {
+  std::string file;
+  std::string emit = "problog,pomdp";
+  std::string out = ".";
+  std::string inference = "exact";
+  std::string partitioner;
+  bool json = false;
+};
+
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) items.push_back(item);
+  return items;
+}
+
+void writeText(const std::filesystem::path& path, const std::string& text) {
+  // write-then-rename: a failed run never leaves half a file behind
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw InputError(path.string() + ": cannot write");
+    out << text;
+    if (!out) throw InputError(path.string() + ": write failed");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+nlohmann::json partitionJson(const compile::CompiledPartition& p, const world::WorldModel& w) {
+  nlohmann::json j;
+  j["name"] = p.partition.name;
+  j["states"] = p.model.numStates();
+  j["observations"] = p.model.numObservations();
+  j["domain_actions"] = p.model.actionNames;
+  for (size_t f = 0; f < p.factored.stateFactors.size(); ++f)
+    j["state_factors"].push_back({{"name", p.factored.stateFactors[f].name}, {"values", p.factored.stateFactors[f].values}});
+  for (const auto& ir : p.model.informationRewards) j["information_rewards"].push_back({{"name", ir.name}, {"choices", ir.choiceNames}});
+  for (int q : p.waypoints) {
+    const auto& pl = w.placements[q];
+    j["waypoints"].push_back({{"name", pl.name}, {"source", pl.location.str()}});
+  }
+  for (const auto& o : p.objects) {
+    nlohmann::json values = nlohmann::json::array();
+    for (int q : o.localPlacements) values.push_back(w.placements[q].name);
+    values.push_back("none");
+    j["objects"].push_back({{"name", w.objects[o.object].name}, {"source", w.objects[o.object].location.str()}, {"values", values}});
+  }
+  j["source"] = p.partition.location.str();
+  return j;
+}
+
+int runCompile(const CompileOptions& o) {
+  world::WorldModel world = dsl::loadWorldOrThrow(o.file);
+  auto parts = compile::makePartitions(world, o.partitioner);
+  compile::Compiler compiler(world, loadInferenceBackend(o.inference));
+  std::filesystem::create_directories(o.out);
+  std::string stem = std::filesystem::path(o.file).stem().string();
+  auto emits = splitList(o.emit);
+  const std::vector<std::string> known{"problog", "pomdp", "pomdpx", "json"};
+  for (const auto& e : emits)
+    if (std::find(known.begin(), known.end(), e) == known.end())
+      throw InputError("--emit: unknown format '" + e + "' (problog, pomdp, pomdpx, json)" +
+                       (didYouMean(e, known).empty() ? "" : "; " + didYouMean(e, known)));
+  auto wants = [&](const std::string& e) { return std::find(emits.begin(), emits.end(), e) != emits.end(); };
+  std::vector<std::string> written;
+  if (wants("problog")) {
+    auto path = std::filesystem::path(o.out) / (stem + ".pl");
+    writeText(path, compiler.problogProgram(compile::GlobalBelief::initial(world)));
+    written.push_back(path.string());
+  }
+  nlohmann::json manifest;
+  manifest["world"] = o.file;
+  for (const auto& part : parts) {
+    compile::CompiledPartition cp = compiler.compilePartition(part);
+    std::string base = stem + "-" + part.name;
+    if (wants("pomdp")) {
+      auto path = std::filesystem::path(o.out) / (base + ".pomdp");
+      writeText(path, pomdp::toPomdpString(pomdp::flattenInformationRewards(cp.model)));
+      written.push_back(path.string());
+    }
+    if (wants("pomdpx")) {
+      auto path = std::filesystem::path(o.out) / (base + ".pomdpx");
+      std::ostringstream ss;
+      pomdp::writePomdpx(cp.factored, ss);
+      writeText(path, ss.str());
+      written.push_back(path.string());
+    }
+    manifest["partitions"].push_back(partitionJson(cp, world));
+  }
+  if (wants("json")) {
+    auto path = std::filesystem::path(o.out) / (stem + ".json");
+    writeText(path, manifest.dump(2) + "\n");
+    written.push_back(path.string());
+  }
+  for (const auto& f : written) std::cout << "wrote " << f << "\n";
+  return 0;
+}
+
+int runStats(const CompileOptions& o) {
+  world::WorldModel world = dsl::loadWorldOrThrow(o.file);
+  auto parts = compile::makePartitions(world, o.partitioner);
+  world::Partition whole{"whole", {}, {}};
+  for (size_t q = 0; q < world.placements.size(); ++q) whole.placements.push_back(static_cast<int>(q));
+  std::vector<compile::PartitionSize> sizes;
+  for (const auto& p : parts) sizes.push_back(compile::partitionSize(world, p));
+  compile::PartitionSize flat = compile::partitionSize(world, whole);
+  size_t total = 0;
+  for (const auto& s : sizes) total += s.states;
+  if (o.json) {
+    nlohmann::json j;
+    j["world"] = o.file;
+    auto one = [](const compile::PartitionSize& s) {
+      return nlohmann::json{{"name", s.name},
+                            {"states", s.states},
+                            {"domain_actions", s.domainActions},
+                            {"ir_factors", s.informationRewardChoices},
+                            {"observations", s.observations},
+                            {"joint_actions", s.jointActions}};
+    };
+    for (const auto& s : sizes) j["partitions"].push_back(one(s));
+    j["whole"] = one(flat);
+    j["total_states"] = total;
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << "world " << o.file << ": " << world.placements.size() << " placements, " << world.objects.size()
+            << " objects, " << parts.size() << " partitions\n\n";
+  auto row = [](const compile::PartitionSize& s) {
+    std::ostringstream ir;
+    for (size_t i = 0; i < s.informationRewardChoices.size(); ++i)
+      ir << (i ? "x" : "") << s.informationRewardChoices[i];
+    std::cout << std::left << std::setw(16) << s.name << std::right << std::setw(10) << s.states << std::setw(10)
+              << s.domainActions << std::setw(14) << (ir.str().empty() ? "-" : ir.str()) << std::setw(8)
+              << s.observations << std::setw(14) << std::setprecision(4) << s.jointActions << "\n";
+  };
+  std::cout << std::left << std::setw(16) << "partition" << std::right << std::setw(10) << "|S|" << std::setw(10)
+            << "|A_d|" << std::setw(14) << "IR choices" << std::setw(8) << "|O|" << std::setw(14) << "joint |A|"
+            << "\n";
+  for (const auto& s : sizes) row(s);
+  std::cout << std::string(72, '-') << "\n";
+  row(flat);
+  std::cout << "\npartitioned: " << total << " states in all; one flat model: " << flat.states << " states ("
+            << std::setprecision(3) << (total ? static_cast<double>(flat.states) / static_cast<double>(total) : 0)
+            << "x more)\n";
+  return 0;
+}
+
+}  // namespace
 
 void registerCompileCommands(CLI::App& app, GlobalOptions& options) {
-  (void)app;
   (void)options;
+  auto compileOpts = std::make_shared<CompileOptions>();
+  auto* compile = app.add_subcommand("compile", "compile a world to its ProbLog program and one POMDP-IR per partition");
+  compile->add_option("file", compileOpts->file, "world file")->required()->check(CLI::ExistingFile);
+  compile->add_option("--emit", compileOpts->emit, "comma-separated: problog, pomdp, pomdpx, json")->capture_default_str();
+  compile->add_option("--out", compileOpts->out, "output folder")->capture_default_str();
+  compile->add_option("--inference", compileOpts->inference, "inference backend plugin")->capture_default_str();
+  compile->add_option("--partitioner", compileOpts->partitioner, "partitioner plugin (default: the world's)");
+  compile->callback([compileOpts] {
+    if (int rc = runCompile(*compileOpts)) throw CLI::RuntimeError(rc);
+  });
+
+  auto statsOpts = std::make_shared<CompileOptions>();
+  auto* stats = app.add_subcommand("stats", "sizes of each partition's POMDP-IR against one flat model of the house");
+  stats->add_option("file", statsOpts->file, "world file")->required()->check(CLI::ExistingFile);
+  stats->add_option("--partitioner", statsOpts->partitioner, "partitioner plugin (default: the world's)");
+  stats->add_flag("--json", statsOpts->json, "one JSON object");
+  stats->callback([statsOpts] {
+    if (int rc = runStats(*statsOpts)) throw CLI::RuntimeError(rc);
+  });
 }
 
 }  // namespace semap::cli

@@ -146,6 +146,8 @@ class Compiler {
   const world::WorldModel& world() const { return world_; }
 
  private:
+  void computeDetectionTable(int object);
+
   const world::WorldModel& world_;
   std::shared_ptr<InferenceBackend> backend_;
   std::vector<double> detectionCache_;  ///< [object][placement][robot], NaN = not computed

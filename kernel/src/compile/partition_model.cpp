@@ -1,0 +1,265 @@
+// World + partition -> one factored POMDP-IR (the paper's Model section):
+// robot position over the partition's waypoints, one state factor per object
+// over the partition's placements plus `none` (Eqs. 8-9), move/perceive/
+// doNothing (and grasp/place for a task), one information-reward factor per
+// object, a yes/no observation factor per object whose probabilities come
+// from inference on the knowledge base.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "compile_internal.hpp"
+#include "semap/core/error.hpp"
+#include "semap/pomdp/factored.hpp"
+
+namespace semap::compile {
+namespace {
+
+std::string valueName(const world::WorldModel& w, int placement) { return w.placements[placement].name; }
+
+}  // namespace
+
+CompiledPartition Compiler::compilePartition(const world::Partition& partition) {
+  const world::WorldModel& w = world_;
+  if (partition.placements.empty()) throw ModelError("partition '" + partition.name + "' has no placements");
+  const bool task = w.objective.kind == world::Objective::Kind::Task;
+
+  CompiledPartition out;
+  out.partition = partition;
+  out.waypoints = partition.placements;
+
+  pomdp::FactoredModel m;
+  m.name = partition.name;
+  m.discount = w.discount;
+
+  // ---- state factors -----------------------------------------------------
+  std::vector<std::string> waypointNames;
+  for (int p : out.waypoints) waypointNames.push_back(valueName(w, p));
+  const int robot = m.addStateFactor("robot_at", waypointNames);
+  const int numWaypoints = static_cast<int>(out.waypoints.size());
+
+  std::vector<int> objectFactor;  // per ObjectProjection, its state factor
+  for (size_t i = 0; i < w.objects.size(); ++i) {
+    ObjectProjection proj;
+    proj.object = static_cast<int>(i);
+    for (int q : w.objects[i].placements)
+      if (std::find(partition.placements.begin(), partition.placements.end(), q) != partition.placements.end())
+        proj.localPlacements.push_back(q);
+    // An object that can never be here has no factor: its belief here is all `none`.
+    if (proj.localPlacements.empty()) continue;
+    std::vector<std::string> values;
+    for (int q : proj.localPlacements) values.push_back(valueName(w, q));
+    values.push_back("none");
+    objectFactor.push_back(m.addStateFactor(w.objects[i].name + "_at", values));
+    out.objects.push_back(std::move(proj));
+  }
+  const int numObjects = static_cast<int>(out.objects.size());
+
+  // The task needs both objects represented here to be solvable in this
+  // partition; a partition without them still gets a gripper so the robot's
+  // load is carried between partitions consistently.
+  int gripper = -1;
+  int carriedK = -1, targetK = -1;
+  if (task) {
+    out.hasGripper = true;
+    gripper = m.addStateFactor("gripper", {"empty", "holding", "delivered"});
+    for (int k = 0; k < numObjects; ++k) {
+      if (out.objects[k].object == w.objective.carried) carriedK = k;
+      if (out.objects[k].object == w.objective.target) targetK = k;
+    }
+  }
+  for (const auto& f : m.stateFactors) out.factorSizes.push_back(f.size());
+
+  // ---- observation factors: added in reverse so that bit k of the joint
+  // observation index is object factor k (see CompiledPartition).
+  std::vector<int> obsFactor(numObjects);
+  for (int k = numObjects - 1; k >= 0; --k)
+    obsFactor[k] = m.addObservationFactor("seen_" + w.objects[out.objects[k].object].name, {"no", "yes"});
+
+  // ---- actions -----------------------------------------------------------
+  std::vector<int> moveAction(numWaypoints);
+  for (int v = 0; v < numWaypoints; ++v) {
+    moveAction[v] = m.addAction("move_" + waypointNames[v]);
+    out.actions.push_back({DomainAction::Kind::Move, v, -1, m.actionNames.back()});
+  }
+  const int perceive = m.addAction("perceive");
+  out.actions.push_back({DomainAction::Kind::Perceive, -1, -1, "perceive"});
+  const int doNothing = m.addAction("doNothing");
+  out.actions.push_back({DomainAction::Kind::DoNothing, -1, -1, "doNothing"});
+  int grasp = -1, place = -1;
+  if (task) {
+    grasp = m.addAction("grasp_" + w.objects[w.objective.carried].name);
+    out.actions.push_back({DomainAction::Kind::Grasp, -1, w.objective.carried, m.actionNames.back()});
+    place = m.addAction("place_" + w.objects[w.objective.carried].name);
+    out.actions.push_back({DomainAction::Kind::Place, -1, w.objective.carried, m.actionNames.back()});
+  }
+  const int numActions = static_cast<int>(m.actionNames.size());
+
+  // ---- transitions: deterministic navigation, static objects --------------
+  for (int a = 0; a < numActions; ++a) {
+    for (int f = 0; f < static_cast<int>(m.stateFactors.size()); ++f)
+      m.transition(a, f) = pomdp::ConditionalTable::identity(f, m.stateFactors[f].size());
+  }
+  for (int v = 0; v < numWaypoints; ++v) {
+    std::vector<double> oneHot(numWaypoints, 0.0);
+    oneHot[v] = 1.0;
+    m.transition(moveAction[v], robot) = pomdp::ConditionalTable::constant(oneHot);
+  }
+  if (task) {
+    // gripper' | robot, carried_at, gripper under grasp: picks the carried
+    // object up when the robot stands at its placement.
+    const int gSize = 3;
+    auto gripperTable = [&](int action) {
+      pomdp::ConditionalTable t;
+      if (carriedK < 0) return pomdp::ConditionalTable::identity(gripper, gSize);
+      const int cf = objectFactor[carriedK];
+      const int cSize = m.stateFactors[cf].size();
+      const bool withTarget = action == place && targetK >= 0;
+      const int tf = withTarget ? objectFactor[targetK] : -1;
+      const int tSize = withTarget ? m.stateFactors[tf].size() : 1;
+      t.parents = {robot, cf, gripper};
+      if (withTarget) t.parents.push_back(tf);
+      t.probabilities.assign(static_cast<size_t>(numWaypoints) * cSize * gSize * tSize * gSize, 0.0);
+      size_t row = 0;
+      for (int r = 0; r < numWaypoints; ++r)
+        for (int c = 0; c < cSize; ++c)
+          for (int g = 0; g < gSize; ++g)
+            for (int tv = 0; tv < tSize; ++tv, ++row) {
+              int next = g;
+              if (action == grasp && g == 0 && c < cSize - 1 &&
+                  out.objects[carriedK].localPlacements[c] == out.waypoints[r])
+                next = 1;
+              if (action == place && g == 1) {
+                const bool atTarget = withTarget && tv < tSize - 1 &&
+                                      out.objects[targetK].localPlacements[tv] == out.waypoints[r];
+                next = atTarget ? 2 : 0;
+              }
+              t.probabilities[row * gSize + next] = 1.0;
+            }
+      return t;
+    };
+    m.transition(grasp, gripper) = gripperTable(grasp);
+    m.transition(place, gripper) = gripperTable(place);
+    // Placing puts the carried object where the robot stands (if that is one
+    // of its placements here; else it stays `none` for this partition).
+    if (carriedK >= 0) {
+      const int cf = objectFactor[carriedK];
+      const int cSize = m.stateFactors[cf].size();
+      pomdp::ConditionalTable t;
+      t.parents = {robot, cf, gripper};
+      t.probabilities.assign(static_cast<size_t>(numWaypoints) * cSize * 3 * cSize, 0.0);
+      size_t row = 0;
+      for (int r = 0; r < numWaypoints; ++r)
+        for (int c = 0; c < cSize; ++c)
+          for (int g = 0; g < 3; ++g, ++row) {
+            int next = c;
+            if (g == 1) {
+              next = out.objects[carriedK].localOf(out.waypoints[r]);
+            }
+            t.probabilities[row * cSize + next] = 1.0;
+          }
+      m.transition(place, cf) = t;
+    }
+  }
+
+  // ---- observations: yes/no per object, probabilities by inference --------
+  for (int a = 0; a < numActions; ++a)
+    for (int k = 0; k < numObjects; ++k) m.observationTable(a, obsFactor[k]) = pomdp::ConditionalTable::constant({1.0, 0.0});
+  for (int k = 0; k < numObjects; ++k) {
+    const ObjectProjection& proj = out.objects[k];
+    const int of = objectFactor[k];
+    const int size = proj.numValues();
+    const bool carried = task && k == carriedK;
+    pomdp::ConditionalTable t;
+    t.parents = {robot, of};
+    if (carried) t.parents.push_back(gripper);
+    const int gSize = carried ? 3 : 1;
+    t.probabilities.assign(static_cast<size_t>(numWaypoints) * size * gSize * 2, 0.0);
+    // `none` aggregates the object's placements outside the partition; its
+    // detection probability is their average (the prior over them is uniform
+    // when the model is generated; the global belief refines it at run time).
+    std::vector<int> outside;
+    for (int q : w.objects[proj.object].placements)
+      if (proj.localOf(q) == proj.noneValue()) outside.push_back(q);
+    size_t row = 0;
+    for (int r = 0; r < numWaypoints; ++r) {
+      const int robotPlacement = out.waypoints[r];
+      for (int v = 0; v < size; ++v) {
+        double pYes;
+        if (v < proj.noneValue()) {
+          pYes = detectionProbability(proj.object, proj.localPlacements[v], robotPlacement);
+        } else if (!outside.empty()) {
+          pYes = 0;
+          for (int q : outside) pYes += detectionProbability(proj.object, q, robotPlacement);
+          pYes /= static_cast<double>(outside.size());
+        } else {
+          pYes = falsePositiveProbability(proj.object, robotPlacement);
+        }
+        for (int g = 0; g < gSize; ++g, ++row) {
+          // in the gripper the object is seen as if at the robot's own placement
+          double p = (carried && g == 1) ? detectionProbability(proj.object, robotPlacement, robotPlacement) : pYes;
+          t.probabilities[row * 2 + 0] = 1.0 - p;
+          t.probabilities[row * 2 + 1] = p;
+        }
+      }
+    }
+    m.observationTable(perceive, obsFactor[k]) = t;
+  }
+
+  // ---- rewards --------------------------------------------------------------
+  for (int v = 0; v < numWaypoints; ++v) {
+    pomdp::RewardTable r{moveAction[v], {robot}, std::vector<double>(numWaypoints, 0.0)};
+    for (int from = 0; from < numWaypoints; ++from)
+      r.values[from] = -w.robot.moveCostPerMetre * w.travelDistance(out.waypoints[from], out.waypoints[v]);
+    m.rewards.push_back(std::move(r));
+  }
+  m.rewards.push_back({perceive, {}, {-w.robot.perceiveCost}});
+  (void)doNothing;  // no cost nor reward: ending an episode is free (the paper's Rewards paragraph)
+  if (task) {
+    m.rewards.push_back({grasp, {}, {-w.robot.graspCost}});
+    m.rewards.push_back({place, {}, {-w.robot.placeCost}});
+    if (carriedK >= 0 && targetK >= 0) {
+      // delivering: placing the carried object where the target stands
+      const int tf = objectFactor[targetK];
+      const int tSize = m.stateFactors[tf].size();
+      pomdp::RewardTable r{place, {robot, gripper, tf}, std::vector<double>(numWaypoints * 3 * tSize, 0.0)};
+      for (int rv = 0; rv < numWaypoints; ++rv)
+        for (int tv = 0; tv < tSize - 1; ++tv)
+          if (out.objects[targetK].localPlacements[tv] == out.waypoints[rv])
+            r.values[(rv * 3 + 1) * tSize + tv] = w.objective.taskReward;
+      m.rewards.push_back(std::move(r));
+    }
+  }
+
+  // ---- information rewards: one factor per object (information gain) ------
+  if (!task) {
+    const double beta = w.objective.beta;
+    if (!(beta > 0 && beta < 1)) throw ModelError("objective: beta must be in (0,1), got " + number(beta));
+    const double rc = w.objective.commitReward;
+    const double ri = rc * beta / (1.0 - beta);
+    for (int k = 0; k < numObjects; ++k)
+      m.informationRewards.push_back(pomdp::InformationRewardSpec::commit(
+          m, "commit_" + w.objects[out.objects[k].object].name, objectFactor[k], rc, ri));
+  }
+
+  // ---- initial belief: Eq. 9 of the initial global belief, robot at its first waypoint
+  GlobalBelief initial = GlobalBelief::initial(w);
+  for (int k = 0; k < numObjects; ++k) {
+    const ObjectProjection& proj = out.objects[k];
+    std::vector<double> local(proj.numValues(), 0.0);
+    const auto& domain = w.objects[proj.object].placements;
+    for (size_t j = 0; j < domain.size(); ++j) local[proj.localOf(domain[j])] += initial.perObject[proj.object][j];
+    m.initialBelief[objectFactor[k]] = local;
+  }
+  std::vector<double> robotStart(numWaypoints, 0.0);
+  robotStart[0] = 1.0;
+  m.initialBelief[robot] = robotStart;
+  if (task) m.initialBelief[gripper] = {1.0, 0.0, 0.0};
+
+  out.factored = m;
+  out.model = pomdp::toFlat(m);
+  out.model.name = partition.name;
+  return out;
+}
+
+}  // namespace semap::compile

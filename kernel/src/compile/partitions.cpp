@@ -1,0 +1,85 @@
+// Choosing the partitions of a world and sizing their models.
+#include <algorithm>
+#include <cmath>
+
+#include "semap/compile/compiler.hpp"
+#include "semap/core/error.hpp"
+#include "semap/plugin/loader.hpp"
+
+namespace semap::compile {
+
+std::vector<world::Partition> makePartitions(const world::WorldModel& world, const std::string& partitionerOverride) {
+  std::vector<world::Partition> parts;
+  std::string pluginName;
+  if (!world.partitions.empty() && partitionerOverride.empty()) {
+    parts = world.partitions;
+  } else {
+    pluginName = partitionerOverride.empty() ? world.partitioner : partitionerOverride;
+    auto partitioner = loadPartitioner(pluginName);
+    ParamSet params(partitioner->parameters());
+    if (partitionerOverride.empty()) {
+      for (const auto& [key, text] : world.partitionerParameters) {
+        const auto specs = partitioner->parameters();
+        auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& s) { return s.name == key; });
+        if (it == specs.end()) {
+          std::vector<std::string> names;
+          for (const auto& s : specs) names.push_back(s.name);
+          std::string hint = didYouMean(key, names);
+          throw InputError(world.partitionerLocation.str() + ": error: partitioner '" + pluginName +
+                           "' has no parameter '" + key + "'" + (hint.empty() ? "" : "; " + hint));
+        }
+        ParamValue value;
+        if (auto err = parseParam(*it, text, value))
+          throw InputError(world.partitionerLocation.str() + ": error: partitioner parameter '" + key + "': " + *err);
+        if (auto err = checkParam(*it, value))
+          throw InputError(world.partitionerLocation.str() + ": error: partitioner parameter '" + key + "': " + *err);
+        params.set(key, value);
+      }
+    }
+    partitioner->configure(params);
+    parts = partitioner->partition(world);
+  }
+  // every placement exactly once
+  std::vector<int> seen(world.placements.size(), 0);
+  for (const auto& p : parts)
+    for (int q : p.placements) {
+      if (q < 0 || q >= static_cast<int>(world.placements.size()))
+        throw ModelError("partition '" + p.name + "' refers to placement index " + std::to_string(q));
+      seen[q]++;
+    }
+  for (size_t q = 0; q < seen.size(); ++q)
+    if (seen[q] != 1)
+      throw ModelError("partitioning" + (pluginName.empty() ? std::string() : " by '" + pluginName + "'") +
+                       ": placement '" + world.placements[q].name + "' is in " + std::to_string(seen[q]) +
+                       " partitions (must be exactly one)");
+  parts.erase(std::remove_if(parts.begin(), parts.end(), [](const world::Partition& p) { return p.placements.empty(); }),
+              parts.end());
+  return parts;
+}
+
+PartitionSize partitionSize(const world::WorldModel& world, const world::Partition& partition) {
+  PartitionSize size;
+  size.name = partition.name;
+  const bool task = world.objective.kind == world::Objective::Kind::Task;
+  size_t n = partition.placements.size();
+  double states = static_cast<double>(n);
+  size_t objects = 0;
+  for (const auto& o : world.objects) {
+    size_t inside = 0;
+    for (int q : o.placements)
+      if (std::find(partition.placements.begin(), partition.placements.end(), q) != partition.placements.end()) ++inside;
+    if (inside == 0) continue;
+    ++objects;
+    states *= static_cast<double>(inside + 1);
+    if (!task) size.informationRewardChoices.push_back(inside + 1 + 1);  // commits incl. none, plus null
+  }
+  if (task) states *= 3;
+  size.states = static_cast<size_t>(states);
+  size.domainActions = n + 2 + (task ? 2 : 0);
+  size.observations = size_t{1} << objects;
+  size.jointActions = static_cast<double>(size.domainActions);
+  for (size_t c : size.informationRewardChoices) size.jointActions *= static_cast<double>(c);
+  return size;
+}
+
+}  // namespace semap::compile

@@ -1,0 +1,174 @@
+// The world compiler: the program it writes, the probabilities it reads back
+// by inference, and the POMDP-IR it generates, checked against closed forms
+// computed independently here.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "semap/compile/compiler.hpp"
+#include "semap/core/error.hpp"
+#include "semap/logic/engine.hpp"
+#include "semap/plugin/loader.hpp"
+
+using namespace semap;
+
+namespace {
+
+/// Two rooms joined by a door: kitchen (table, cabinet), hall (shelf); two objects.
+world::WorldModel smallHouse() {
+  world::WorldModel w;
+  w.name = "small";
+  w.rooms = {{"kitchen", {}}, {"hall", {}}};
+  w.placements = {{"table", 0, {0, 0}, {}}, {"cabinet", 0, {2, 0}, {}}, {"shelf", 1, {5, 0}, {}}};
+  world::Connection door;
+  door.from = 0;
+  door.to = 1;
+  door.fromSide = {3, 0};
+  door.toSide = {3, 0};
+  door.pointGiven = true;
+  door.distance = 0;
+  w.connections = {door};
+  world::Object cup;
+  cup.name = "cup";
+  cup.kind = "mug";
+  cup.volumeLitres = 0.3;
+  cup.placements = {0, 1, 2};
+  world::Object box;
+  box.name = "box";
+  box.kind = "box";
+  box.volumeLitres = 3.0;
+  box.placements = {0, 1, 2};
+  w.objects = {cup, box};
+  w.sensor.maxDetection = 0.9;
+  w.sensor.distanceDecay = 0.5;
+  w.sensor.referenceVolume = 1.0;
+  w.sensor.falsePositive = 0.05;
+  w.sensor.range = 3.5;
+  w.objective.beta = 0.9;
+  w.objective.commitReward = 1.0;
+  return w;
+}
+
+std::shared_ptr<InferenceBackend> exact() { return loadInferenceBackend("exact"); }
+
+}  // namespace
+
+TEST(Compiler, ProgramIsValidProblogWithTheInitialBelief) {
+  auto w = smallHouse();
+  compile::Compiler c(w, exact());
+  std::string text = c.problogProgram(compile::GlobalBelief::initial(w));
+  logic::Program program;
+  DiagnosticSink sink;
+  ASSERT_TRUE(program.loadString(text, sink, "small.pl")) << sink.renderToString() << text;
+  auto backend = exact();
+  InferenceResult r = logic::evaluate(program, *backend);
+  ASSERT_EQ(r.marginals.size(), 6u);
+  for (const auto& m : r.marginals) EXPECT_NEAR(m.probability, 1.0 / 3.0, 1e-9) << m.query;
+}
+
+TEST(Compiler, DetectionByInferenceMatchesTheSensorLaw) {
+  auto w = smallHouse();
+  compile::Compiler c(w, exact());
+  for (int o = 0; o < 2; ++o)
+    for (int q = 0; q < 3; ++q)
+      for (int r = 0; r < 3; ++r) {
+        double d = w.travelDistance(r, q);
+        double expected = w.sensor.probabilityYes(d, w.objects[o].volumeLitres);
+        EXPECT_NEAR(c.detectionProbability(o, q, r), expected, 1e-9) << "object " << o << " at " << q << " robot " << r;
+      }
+  // closer is likelier, bigger is likelier
+  EXPECT_GT(c.detectionProbability(0, 0, 0), c.detectionProbability(0, 1, 0));
+  EXPECT_GT(c.detectionProbability(1, 0, 0), c.detectionProbability(0, 0, 0));
+}
+
+TEST(Compiler, PosteriorIsBayesWithTheSensorLaw) {
+  auto w = smallHouse();
+  compile::Compiler c(w, exact());
+  auto prior = compile::GlobalBelief::initial(w);
+  // seen from the table, then not seen from the cabinet
+  std::vector<compile::Observation> obs{{0, 0, true}, {1, 0, false}};
+  auto post = c.posterior(prior, obs);
+  std::vector<double> expected(3);
+  double total = 0;
+  for (int q = 0; q < 3; ++q) {
+    double p1 = w.sensor.probabilityYes(w.travelDistance(0, q), w.objects[0].volumeLitres);
+    double p2 = w.sensor.probabilityYes(w.travelDistance(1, q), w.objects[0].volumeLitres);
+    expected[q] = prior.perObject[0][q] * p1 * (1 - p2);
+    total += expected[q];
+  }
+  for (int q = 0; q < 3; ++q) EXPECT_NEAR(post.perObject[0][q], expected[q] / total, 1e-9) << q;
+  // the other object is untouched
+  for (int q = 0; q < 3; ++q) EXPECT_NEAR(post.perObject[1][q], 1.0 / 3.0, 1e-12);
+}
+
+TEST(Compiler, PartitionModelHasThePaperStructure) {
+  auto w = smallHouse();
+  compile::Compiler c(w, exact());
+  world::Partition kitchen{"kitchen", {0, 1}, {}};
+  compile::CompiledPartition p = c.compilePartition(kitchen);
+  // robot 2 waypoints x (2 placements + none)^2 objects
+  EXPECT_EQ(p.model.numStates(), 2 * 3 * 3);
+  EXPECT_EQ(p.model.numObservations(), 4);
+  ASSERT_EQ(p.model.numActions(), 4);  // move x2, perceive, doNothing
+  EXPECT_EQ(p.model.actionNames[2], "perceive");
+  ASSERT_EQ(p.model.informationRewards.size(), 2u);
+  EXPECT_EQ(p.model.informationRewards[0].choiceNames.size(), 3u);  // table, cabinet, none
+  EXPECT_NO_THROW(p.model.validate());
+  auto size = compile::partitionSize(w, kitchen);
+  EXPECT_EQ(size.states, static_cast<size_t>(p.model.numStates()));
+
+  // R_i = 9 R_c: a commit to the true value earns 1, a wrong one costs 9
+  int s = p.encodeState({0, 1, 2});  // robot at table, cup at cabinet, box none
+  const auto& irCup = p.model.informationRewards[0];
+  EXPECT_DOUBLE_EQ(irCup.rewards[1](s), 1.0);
+  EXPECT_DOUBLE_EQ(irCup.rewards[0](s), -9.0);
+  const auto& irBox = p.model.informationRewards[1];
+  EXPECT_DOUBLE_EQ(irBox.rewards[2](s), 1.0);
+
+  // perceiving from the table with the cup at the cabinet: P(cup seen) by the law
+  int perceive = 2;
+  double pYes = w.sensor.probabilityYes(w.travelDistance(0, 1), 0.3);
+  double pBoxNone = 0.5 * (w.sensor.probabilityYes(w.travelDistance(0, 2), 3.0));  // none = shelf only, averaged
+  (void)pBoxNone;
+  int seenCupOnly = p.encodeObservation({true, false});
+  double expectedObs = pYes * (1 - w.sensor.probabilityYes(w.travelDistance(0, 2), 3.0));
+  EXPECT_NEAR(p.model.observation[perceive].coeff(s, seenCupOnly), expectedObs, 1e-9);
+  // moving observes nothing
+  EXPECT_NEAR(p.model.observation[0].coeff(s, p.encodeObservation({false, false})), 1.0, 1e-12);
+  // moving costs distance x cost per metre
+  EXPECT_NEAR(p.model.reward(s, 1), -w.robot.moveCostPerMetre * 2.0, 1e-12);
+}
+
+TEST(Compiler, TaskModelDeliversOnlyWhereTheTargetIs) {
+  auto w = smallHouse();
+  w.objective.kind = world::Objective::Kind::Task;
+  w.objective.carried = 0;  // cup
+  w.objective.target = 1;   // box
+  w.objective.taskReward = 10;
+  compile::Compiler c(w, exact());
+  world::Partition kitchen{"kitchen", {0, 1}, {}};
+  auto p = c.compilePartition(kitchen);
+  ASSERT_TRUE(p.hasGripper);
+  EXPECT_TRUE(p.model.informationRewards.empty());
+  EXPECT_NO_THROW(p.model.validate());
+  const int grasp = 4, place = 5;
+  ASSERT_EQ(p.model.actionNames[grasp], "grasp_cup");
+  // robot at table, cup at table, box at cabinet, gripper empty: grasp picks it up
+  int s = p.encodeState({0, 0, 1, 0});
+  int held = p.encodeState({0, 0, 1, 1});
+  EXPECT_NEAR(p.model.transition[grasp].coeff(s, held), 1.0, 1e-12);
+  // holding at the cabinet where the box is: place delivers with the reward
+  int atBox = p.encodeState({1, 0, 1, 1});
+  EXPECT_NEAR(p.model.reward(atBox, place), 10 - w.robot.placeCost, 1e-12);
+  EXPECT_NEAR(p.model.transition[place].coeff(atBox, p.encodeState({1, 1, 1, 2})), 1.0, 1e-12);
+  // holding at the table (box elsewhere): no reward, the cup is put down there
+  EXPECT_NEAR(p.model.reward(held, place), -w.robot.placeCost, 1e-12);
+}
+
+TEST(Compiler, EveryPlacementInExactlyOnePartition) {
+  auto w = smallHouse();
+  w.partitions = {{"a", {0, 1}, {}}, {"b", {1, 2}, {}}};
+  EXPECT_THROW(compile::makePartitions(w), ModelError);
+  w.partitions = {{"a", {0, 1}, {}}, {"b", {2}, {}}};
+  EXPECT_EQ(compile::makePartitions(w).size(), 2u);
+}
