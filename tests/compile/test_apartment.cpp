@@ -91,7 +91,9 @@ TEST_F(Apartment, LivingRoomIsSolvedByEverySolverPlugin) {
     // least that of doing nothing (0) and at most an IR reward per object per step.
     EXPECT_GE(r.lowerBound, -1e-6) << m.name;
     EXPECT_LE(r.lowerBound, 3 * world.objective.commitReward / (1 - world.discount) + 1e-6) << m.name;
-    if (r.upperBound) EXPECT_GE(*r.upperBound + 1e-6, r.lowerBound) << m.name;
+    if (r.upperBound) {
+      EXPECT_GE(*r.upperBound + 1e-6, r.lowerBound) << m.name;
+    }
     // the policy's first action is a domain action of the model
     int a = r.policy.action(cp.model.initialBelief);
     EXPECT_GE(a, 0);
