@@ -209,8 +209,14 @@ CompiledPartition Compiler::compilePartition(const world::Partition& partition) 
   // ---- rewards --------------------------------------------------------------
   for (int v = 0; v < numWaypoints; ++v) {
     pomdp::RewardTable r{moveAction[v], {robot}, std::vector<double>(numWaypoints, 0.0)};
-    for (int from = 0; from < numWaypoints; ++from)
-      r.values[from] = -w.robot.moveCostPerMetre * w.travelDistance(out.waypoints[from], out.waypoints[v]);
+    for (int from = 0; from < numWaypoints; ++from) {
+      // Only doNothing is free (the paper's Rewards paragraph): a move to
+      // where the robot already stands spends a step and learns nothing, so
+      // it costs what a look costs; otherwise a policy may idle through it
+      // instead of ending the episode.
+      const double d = w.travelDistance(out.waypoints[from], out.waypoints[v]);
+      r.values[from] = from == v ? -w.robot.perceiveCost : -w.robot.moveCostPerMetre * d;
+    }
     m.rewards.push_back(std::move(r));
   }
   m.rewards.push_back({perceive, {}, {-w.robot.perceiveCost}});
