@@ -26,7 +26,11 @@ std::string readFile(const std::string& path) {
 }
 
 /// Compares `actual` with the golden file; SEMAP_UPDATE_GOLDEN=1 rewrites it.
-void expectGolden(const std::string& actual, const std::string& name) {
+void expectGolden(std::string actual, const std::string& name) {
+  // source locations name files by absolute path: make them checkout-independent
+  const std::string root = std::string(SEMAP_SOURCE_DIR) + "/";
+  for (size_t at = actual.find(root); at != std::string::npos; at = actual.find(root, at))
+    actual.replace(at, root.size(), "<src>/");
   const std::string path = std::string(SEMAP_SOURCE_DIR) + "/tests/compile/golden/" + name;
   if (std::getenv("SEMAP_UPDATE_GOLDEN")) {
     std::ofstream(path, std::ios::binary) << actual;

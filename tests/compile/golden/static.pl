@@ -106,7 +106,7 @@ P::detected(O,R,T) :- perception(T,R), at(O,Q), detection(O,Q,R,P).
 P::detected(O,R,T) :- perception(T,R), object(O,_,_), sensor_false_positive(P).
 
 % ---- knowledge written in the world file ----
-% /work/fresh/examples/apartment/equipment.world:28:12
+% <src>/examples/apartment/equipment.world:28:12
 
   % what the objects are; passed verbatim into the ProbLog program
   kind_of(mug_gray, mug).
