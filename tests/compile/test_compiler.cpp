@@ -161,8 +161,9 @@ TEST(Compiler, TaskModelDeliversOnlyWhereTheTargetIs) {
   int atBox = p.encodeState({1, 0, 1, 1});
   EXPECT_NEAR(p.model.reward(atBox, place), 10 - w.robot.placeCost, 1e-12);
   EXPECT_NEAR(p.model.transition[place].coeff(atBox, p.encodeState({1, 1, 1, 2})), 1.0, 1e-12);
-  // holding at the table (box elsewhere): no reward, the cup is put down there
+  // holding at the table (box elsewhere): no reward, and the robot keeps the cup
   EXPECT_NEAR(p.model.reward(held, place), -w.robot.placeCost, 1e-12);
+  EXPECT_NEAR(p.model.transition[place].coeff(held, held), 1.0, 1e-12);
 }
 
 TEST(Compiler, EveryPlacementInExactlyOnePartition) {
@@ -171,4 +172,51 @@ TEST(Compiler, EveryPlacementInExactlyOnePartition) {
   EXPECT_THROW(compile::makePartitions(w), ModelError);
   w.partitions = {{"a", {0, 1}, {}}, {"b", {2}, {}}};
   EXPECT_EQ(compile::makePartitions(w).size(), 2u);
+}
+
+TEST(Compiler, StopValueIsTheDiscountedBestCommitOfDoingNothing) {
+  auto w = smallHouse();
+  w.discount = 0.9;
+  compile::Compiler c(w, exact());
+  world::Partition kitchen{"kitchen", {0, 1}, {}};
+  auto p = c.compilePartition(kitchen);
+  ASSERT_GE(p.doNothingAction(), 0);
+  EXPECT_EQ(p.actions[static_cast<size_t>(p.doNothingAction())].kind, compile::DomainAction::Kind::DoNothing);
+  // uniform over three placements: no value reaches beta, nothing to commit, stopping is worth 0
+  const auto uniform = p.projectBelief(w, compile::GlobalBelief::initial(w), 0);
+  EXPECT_NEAR(p.stopValue(uniform), 0.0, 1e-12);
+  // the cup surely on the table, the box surely in the hall: both commits pay R_c every step
+  compile::GlobalBelief known = compile::GlobalBelief::initial(w);
+  known.perObject[0] = {1.0, 0.0, 0.0};
+  known.perObject[1] = {0.0, 0.0, 1.0};
+  const auto b = p.projectBelief(w, known, 0);
+  EXPECT_NEAR(p.stopValue(b), 2 * w.objective.commitReward / (1 - 0.9), 1e-9);
+  // at 0.95 the commit pays 0.95 R_c - 0.05 R_i with R_i = 9 R_c
+  known.perObject[0] = {0.95, 0.05, 0.0};
+  known.perObject[1] = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+  const double rc = w.objective.commitReward;
+  EXPECT_NEAR(p.stopValue(p.projectBelief(w, known, 0)), (0.95 * rc - 0.05 * 9 * rc) / (1 - 0.9), 1e-9);
+}
+
+TEST(Compiler, HeldObjectEntersAPartitionWithTheRobot) {
+  auto w = smallHouse();
+  w.objective.kind = world::Objective::Kind::Task;
+  w.objective.carried = 0;  // cup
+  w.objective.target = 1;   // box
+  w.objective.taskReward = 10;
+  compile::Compiler c(w, exact());
+  world::Partition kitchen{"kitchen", {0, 1}, {}};
+  auto p = c.compilePartition(kitchen);
+  compile::GlobalBelief belief = compile::GlobalBelief::initial(w);
+  belief.perObject[0] = {0.0, 0.0, 1.0};  // the knowledge layer last saw the cup with the robot in the hall
+  // entering at the cabinet holding the cup: the cup is at the cabinet, gripper holding
+  const auto b = p.projectBelief(w, belief, 1, true);
+  const auto cup = p.objectMarginal(b, 0);
+  EXPECT_NEAR(cup[1], 1.0, 1e-12) << "the held cup travels with the robot";
+  for (int s = 0; s < b.size(); ++s)
+    if (b[s] > 0) {
+      EXPECT_EQ(p.decodeState(s).back(), 1) << "gripper holding";
+    }
+  // not holding: the same belief keeps the cup outside (none)
+  EXPECT_NEAR(p.objectMarginal(p.projectBelief(w, belief, 1, false), 0).back(), 1.0, 1e-12);
 }

@@ -85,35 +85,72 @@ TEST(Coordinator, SelectsArgminForInformationGainAndArgmaxForATask) {
   EXPECT_EQ(d.selected, argmin);
 }
 
+TEST(Coordinator, APartitionWhosePolicyStopsAtOnceIsPassedOverUntilSomethingIsSeen) {
+  auto& r = shared();
+  auto parts = r.parts;
+  // A's policy: doNothing everywhere, valued far below B's, so argmin alone
+  // would pick A for ever and the robot would idle the whole run
+  const auto& a = parts[0].compiled;
+  pomdp::AlphaVector idle;
+  idle.action = a.doNothingAction();
+  idle.values = pomdp::Vector::Constant(a.model.numStates(), -100.0);
+  parts[0].policy.vectors = {idle};
+  sim::Simulator simulator(r.world, *r.world.scenario, Seeder(5));
+  coordinate::Coordinator loop(r.world, parts, simulator, settings(coordinate::GlobalUpdate::Lift, 30));
+  loop.run();
+  const auto& decisions = loop.trace().decisions;
+  ASSERT_GE(decisions.size(), 3u);
+  EXPECT_EQ(decisions[0].selected, 0);
+  EXPECT_EQ(decisions[1].selected, 1) << "A idled: B is explored next";
+  int idleSteps = 0, looks = 0;
+  for (const auto& s : loop.trace().steps) {
+    idleSteps += s.action == "doNothing";
+    looks += s.action == "perceive";
+  }
+  EXPECT_GT(looks, 0);
+  EXPECT_LT(idleSteps, 30 / 2) << "the robot works at least every other episode";
+  // and the floor: A's decision value is the value of stopping (>= 0), not -100
+  for (const auto& d : decisions) EXPECT_GE(d.values[0], 0.0);
+}
+
 TEST(Coordinator, HellingerStartsUniformAndFallsOnAStaticHouse) {
   auto& r = shared();
-  sim::Simulator simulator(r.world, *r.world.scenario, Seeder(11));
-  coordinate::Coordinator loop(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Program),
-                               programPosterior(r.world));
-  loop.run();
-  const auto& t = loop.trace();
-  ASSERT_FALSE(t.steps.empty());
-  EXPECT_EQ(t.steps.front().step, 0);
-  EXPECT_EQ(t.steps.back().step, 40);
-  for (double h : t.steps.front().hellinger) EXPECT_NEAR(h, std::sqrt(1 - 1 / std::sqrt(3.0)), 1e-12);
-  double meanLast = 0;
-  for (size_t k = t.steps.size() - 10; k < t.steps.size(); ++k)
-    for (double h : t.steps[k].hellinger) meanLast += h / 20;
-  EXPECT_LT(meanLast, 0.45) << "the belief approaches the truth";
-  // steps are consecutive and every decision evaluates both partitions
-  for (size_t k = 1; k < t.steps.size(); ++k) EXPECT_EQ(t.steps[k].step, t.steps[k - 1].step + 1);
-  ASSERT_GE(t.decisions.size(), 2u);
-  for (const auto& d : t.decisions) {
-    EXPECT_EQ(d.values.size(), 2u);
-    EXPECT_GE(d.selected, 0);
+  // One run's end depends on a few camera draws (a false "yes" late in a run
+  // can leave an object misplaced): the claim is about the mean over seeds.
+  constexpr int kSeeds = 8;
+  double meanLast = 0, bookLast = 0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    sim::Simulator simulator(r.world, *r.world.scenario, Seeder(static_cast<uint64_t>(seed)));
+    coordinate::Coordinator loop(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Program),
+                                 programPosterior(r.world));
+    loop.run();
+    const auto& t = loop.trace();
+    ASSERT_FALSE(t.steps.empty());
+    EXPECT_EQ(t.steps.front().step, 0);
+    EXPECT_EQ(t.steps.back().step, 40);
+    for (double h : t.steps.front().hellinger) EXPECT_NEAR(h, std::sqrt(1 - 1 / std::sqrt(3.0)), 1e-12);
+    for (size_t k = t.steps.size() - 10; k < t.steps.size(); ++k) {
+      for (double h : t.steps[k].hellinger) meanLast += h / 20 / kSeeds;
+      bookLast += t.steps[k].hellinger[1] / 10 / kSeeds;
+    }
+    // steps are consecutive and every decision evaluates both partitions
+    for (size_t k = 1; k < t.steps.size(); ++k) EXPECT_EQ(t.steps[k].step, t.steps[k - 1].step + 1);
+    ASSERT_GE(t.decisions.size(), 2u);
+    for (const auto& d : t.decisions) {
+      ASSERT_EQ(d.values.size(), 2u);
+      ASSERT_EQ(d.idle.size(), 2u);
+      // Algorithm 1: argmin V_n over the partitions not just idled
+      int best = -1;
+      for (int n = 0; n < 2; ++n)
+        if (!d.idle[n] && (best < 0 || d.values[n] < d.values[best])) best = n;
+      EXPECT_EQ(d.selected, best) << "step " << d.step;
+    }
   }
-  for (const auto& d : t.decisions) {
-    const auto best = std::min_element(d.values.begin(), d.values.end()) - d.values.begin();
-    EXPECT_EQ(d.selected, best) << "Algorithm 1 picks argmin V_n for information gain";
-  }
+  const double start = std::sqrt(1 - 1 / std::sqrt(3.0));  // 0.650
+  EXPECT_LT(meanLast, 0.35) << "the belief approaches the truth";
   // The book sits in room B, whose single placement the loop can judge by
   // exclusion from room A (the paper's dining room): its belief sharpens.
-  EXPECT_LT(t.steps.back().hellinger[1], 0.3);
+  EXPECT_LT(bookLast, start - 0.2);
 }
 
 // Where the partition's model and the program coincide (same camera, objects

@@ -63,7 +63,10 @@ struct CliRun {
 };
 
 CliRun runCli(const std::string& args) {
-  const std::string out = std::string(SEMAP_BINARY_DIR) + "/semap_test_dsl_cli.out";
+  // one file per test: ctest runs the tests of this file in parallel processes
+  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string out = std::string(SEMAP_BINARY_DIR) + "/semap_test_dsl_cli." + test->test_suite_name() + "." +
+                          test->name() + ".out";
   std::string command = std::string("\"") + SEMAP_CLI + "\" " + args + " > \"" + out + "\" 2>&1";
   int raw = std::system(command.c_str());
   CliRun r;

@@ -59,7 +59,7 @@ TEST(DslApartment, StaticHasTableOnesPlacementsAndTheScenario) {
   EXPECT_DOUBLE_EQ(w.robot.moveCostPerMetre, 0.05);
   EXPECT_FALSE(w.robot.hasGripper);
   EXPECT_DOUBLE_EQ(w.sensor.maxDetection, 0.95);
-  EXPECT_DOUBLE_EQ(w.sensor.referenceVolume, 0.2);
+  EXPECT_DOUBLE_EQ(w.sensor.referenceVolume, 0.1);
   EXPECT_DOUBLE_EQ(w.belief.decayRate, 0.01);
   EXPECT_DOUBLE_EQ(w.discount, 0.95);
   EXPECT_EQ(w.objective.kind, semap::world::Objective::Kind::InformationGain);

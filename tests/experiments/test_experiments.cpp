@@ -34,13 +34,6 @@ bool runAvailable() {
   return ok;
 }
 
-// The paper's claims are not reproduced yet with the default policies
-// (docs/experiments.md, "Results"): opt in with SEMAP_CLAIM_TESTS=1.
-#define REQUIRE_CLAIMS()                                                                              \
-  do {                                                                                                \
-    if (!std::getenv("SEMAP_CLAIM_TESTS")) GTEST_SKIP() << "set SEMAP_CLAIM_TESTS=1 to check the paper's claims"; \
-  } while (0)
-
 #define REQUIRE_PIPELINE()                                                                 \
   do {                                                                                     \
     if (!runAvailable()) GTEST_SKIP() << "`semap run` is not available in this build";     \
@@ -90,7 +83,6 @@ std::map<std::string, std::vector<double>> hellingerByObject(const Table& steps)
 }
 
 TEST(Experiments, StaticHellingerStartsAt080AndFallsAndTheDiningRoomIsLeastVisited) {
-  REQUIRE_CLAIMS();
   REQUIRE_PIPELINE();
   const auto out = outDir("static");
   ASSERT_EQ(semapRun("'" + kExamples + "static.world' --out '" + out + "'", "--set run.steps=150"), 0);
@@ -116,7 +108,6 @@ TEST(Experiments, StaticHellingerStartsAt080AndFallsAndTheDiningRoomIsLeastVisit
 }
 
 TEST(Experiments, DynamicPeaksAfterEachChangeThenRecovers) {
-  REQUIRE_CLAIMS();
   REQUIRE_PIPELINE();
   const auto out = outDir("dynamic");
   ASSERT_EQ(semapRun("'" + kExamples + "dynamic.world' --out '" + out + "'"), 0);
@@ -143,7 +134,6 @@ TEST(Experiments, DynamicPeaksAfterEachChangeThenRecovers) {
 }
 
 TEST(Experiments, RobustnessWithTwiceTheErrorsStaysClose) {
-  REQUIRE_CLAIMS();
   REQUIRE_PIPELINE();
   const auto out = outDir("robustness");
   ASSERT_EQ(semapRun("'" + kExamples + "robustness.world' --scenario fig4f --sweep-error 1,2 --seeds 2 --out '" + out + "'",
@@ -158,7 +148,6 @@ TEST(Experiments, RobustnessWithTwiceTheErrorsStaysClose) {
 }
 
 TEST(Experiments, CarryTaskCompletesInBothConfigurations) {
-  REQUIRE_CLAIMS();
   REQUIRE_PIPELINE();
   for (const char* scenario : {"fig4g", "fig4h"}) {
     const auto out = outDir(std::string("carry-") + scenario);

@@ -99,7 +99,11 @@ TEST(Simulator, GraspAndPlaceCarryTheObject) {
   simulator.moveRobot(w.findPlacement("dining_table"));
   EXPECT_EQ(simulator.truePlacement(0), w.findPlacement("dining_table")) << "a held object goes with the robot";
   EXPECT_FALSE(simulator.taskComplete(0, 1)) << "not while it is still held";
-  EXPECT_TRUE(simulator.place());
+  simulator.moveRobot(w.findPlacement("kitchen_table"));
+  EXPECT_FALSE(simulator.place(1)) << "the pringles are not here: the robot keeps the can";
+  EXPECT_EQ(simulator.held(), 0);
+  simulator.moveRobot(w.findPlacement("dining_table"));
+  EXPECT_TRUE(simulator.place(1));
   EXPECT_TRUE(simulator.taskComplete(0, 1));
   EXPECT_FALSE(simulator.place());
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -158,6 +159,19 @@ pomdp::Vector CompiledPartition::projectBelief(const world::WorldModel& world, c
     const auto& domain = world.objects[proj.object].placements;
     const auto& p = belief.perObject.at(static_cast<size_t>(proj.object));
     for (size_t j = 0; j < domain.size(); ++j) local[static_cast<size_t>(proj.localOf(domain[j]))] += p.at(j);
+    // The carried object travels with the robot: in the model a held object
+    // sits where it was grasped, so entering with it is entering as if it had
+    // been grasped at the entry waypoint. (Its global belief says where the
+    // robot last was, usually another partition, i.e. `none` here: a state
+    // with the gripper full and the object elsewhere, which no trajectory of
+    // this partition's model reaches and so no policy was solved for.)
+    if (holding && hasGripper && proj.object == world.objective.carried) {
+      const int here = proj.localOf(waypoints.at(static_cast<size_t>(robotWaypoint)));
+      if (here != proj.noneValue()) {
+        std::fill(local.begin(), local.end(), 0.0);
+        local[static_cast<size_t>(here)] = 1.0;
+      }
+    }
     marginals.push_back(std::move(local));
   }
 
@@ -248,6 +262,22 @@ void CompiledPartition::liftMarginal(const world::WorldModel& world, GlobalBelie
   if (!(sum > 0))
     throw ModelError("liftMarginal: object '" + world.objects[proj.object].name + "' has no probability left");
   for (double& v : p) v /= sum;
+}
+
+int CompiledPartition::doNothingAction() const {
+  for (size_t a = 0; a < actions.size(); ++a)
+    if (actions[a].kind == DomainAction::Kind::DoNothing) return static_cast<int>(a);
+  return -1;
+}
+
+double CompiledPartition::stopValue(const pomdp::Vector& belief) const {
+  const int stay = doNothingAction();
+  if (stay < 0 || !(model.discount < 1)) return -std::numeric_limits<double>::infinity();
+  if (belief.size() != model.numStates())
+    throw Error("stopValue: a belief over " + std::to_string(belief.size()) + " states for partition '" +
+                partition.name + "' (" + std::to_string(model.numStates()) + " states)");
+  const double perStep = belief.dot(model.reward.col(stay)) + pomdp::bestInformationReward(model, belief);
+  return perStep / (1.0 - model.discount);
 }
 
 }  // namespace semap::compile

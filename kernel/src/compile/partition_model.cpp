@@ -132,7 +132,7 @@ CompiledPartition Compiler::compilePartition(const world::Partition& partition) 
               if (action == place && g == 1) {
                 const bool atTarget = withTarget && tv < tSize - 1 &&
                                       out.objects[targetK].localPlacements[tv] == out.waypoints[r];
-                next = atTarget ? 2 : 0;
+                if (atTarget) next = 2;  // else the robot keeps it (see the carried object's table)
               }
               t.probabilities[row * gSize + next] = 1.0;
             }
@@ -140,24 +140,28 @@ CompiledPartition Compiler::compilePartition(const world::Partition& partition) 
     };
     m.transition(grasp, gripper) = gripperTable(grasp);
     m.transition(place, gripper) = gripperTable(place);
-    // Placing puts the carried object where the robot stands (if that is one
-    // of its placements here; else it stays `none` for this partition).
-    if (carriedK >= 0) {
+    // Placing puts the carried object down beside the target, and only there:
+    // where the target is not, the robot keeps holding it (it would otherwise
+    // drop the object in a room the task does not end in, and the local model
+    // cannot see what that costs the partitions after it). A delivered object
+    // sits at the robot's waypoint.
+    if (carriedK >= 0 && targetK >= 0) {
       const int cf = objectFactor[carriedK];
       const int cSize = m.stateFactors[cf].size();
+      const int tf = objectFactor[targetK];
+      const int tSize = m.stateFactors[tf].size();
       pomdp::ConditionalTable t;
-      t.parents = {robot, cf, gripper};
-      t.probabilities.assign(static_cast<size_t>(numWaypoints) * cSize * 3 * cSize, 0.0);
+      t.parents = {robot, cf, gripper, tf};
+      t.probabilities.assign(static_cast<size_t>(numWaypoints) * cSize * 3 * tSize * cSize, 0.0);
       size_t row = 0;
       for (int r = 0; r < numWaypoints; ++r)
         for (int c = 0; c < cSize; ++c)
-          for (int g = 0; g < 3; ++g, ++row) {
-            int next = c;
-            if (g == 1) {
-              next = out.objects[carriedK].localOf(out.waypoints[r]);
+          for (int g = 0; g < 3; ++g)
+            for (int tv = 0; tv < tSize; ++tv, ++row) {
+              const bool atTarget = tv < tSize - 1 && out.objects[targetK].localPlacements[tv] == out.waypoints[r];
+              const int next = g == 1 && atTarget ? out.objects[carriedK].localOf(out.waypoints[r]) : c;
+              t.probabilities[row * cSize + next] = 1.0;
             }
-            t.probabilities[row * cSize + next] = 1.0;
-          }
       m.transition(place, cf) = t;
     }
   }

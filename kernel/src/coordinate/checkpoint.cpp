@@ -15,7 +15,7 @@ namespace semap::coordinate {
 
 namespace {
 
-constexpr int kCheckpointVersion = 1;
+constexpr int kCheckpointVersion = 2;  // 2: the idle partitions
 
 nlohmann::json toJson(const StepRecord& r) {
   return {{"step", r.step},           {"partition", r.partition},   {"action", r.action},
@@ -57,11 +57,15 @@ void Coordinator::saveCheckpoint(const std::string& path) const {
                     {"overrides", s.overrides}, {"override_step", s.overrideStep}, {"rng", s.rngState}};
   j["belief"] = belief_.perObject;
   j["last_decay_step"] = lastDecayStep_;
+  j["idle"] = std::vector<int>(idle_.begin(), idle_.end());
   nlohmann::json steps = nlohmann::json::array();
   for (const auto& r : trace_.steps) steps.push_back(toJson(r));
   nlohmann::json decisions = nlohmann::json::array();
   for (const auto& d : trace_.decisions)
-    decisions.push_back({{"step", d.step}, {"values", d.values}, {"selected", d.selected}});
+    decisions.push_back({{"step", d.step},
+                         {"values", d.values},
+                         {"idle", std::vector<int>(d.idle.begin(), d.idle.end())},
+                         {"selected", d.selected}});
   j["trace"] = {{"steps", steps},
                 {"decisions", decisions},
                 {"task_completed", trace_.taskCompleted},
@@ -135,6 +139,8 @@ void Coordinator::loadCheckpoint(const std::string& path) {
       rec.step = d.at("step").get<int>();
       rec.values = d.at("values").get<std::vector<double>>();
       rec.selected = d.at("selected").get<int>();
+      const auto idle = d.at("idle").get<std::vector<int>>();
+      rec.idle.assign(idle.begin(), idle.end());
       trace.decisions.push_back(rec);
     }
     trace.taskCompleted = jt.at("task_completed").get<bool>();
@@ -144,7 +150,12 @@ void Coordinator::loadCheckpoint(const std::string& path) {
     simulator_.restore(s);
     belief_ = belief;
     shown_ = belief_;
+    const auto idle = j.at("idle").get<std::vector<int>>();
+    if (idle.size() != partitions_.size())
+      throw InputError(path + ": the checkpoint marks " + std::to_string(idle.size()) + " idle flags for " +
+                       std::to_string(partitions_.size()) + " partitions");
     lastDecayStep_ = j.at("last_decay_step").get<int>();
+    idle_.assign(idle.begin(), idle.end());
     trace_ = std::move(trace);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": malformed checkpoint (" + std::string(e.what()) + ")");

@@ -2,6 +2,7 @@
 
 #include "semap/coordinate/coordinator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -86,6 +87,7 @@ Coordinator::Coordinator(const world::WorldModel& world, std::vector<PartitionPo
   if (settings_.task && (settings_.carried < 0 || settings_.target < 0))
     throw Error("coordinator: a task needs the carried and the target object");
   if (settings_.episodeBudget < 1) throw InputError("coordinator: the episode budget must be at least 1 step");
+  idle_.assign(partitions_.size(), 0);
   belief_ = compile::GlobalBelief::initial(world_);
   shown_ = belief_;
   lastDecayStep_ = simulator_.step();
@@ -129,12 +131,22 @@ DecisionRecord Coordinator::decide() const {
   for (size_t n = 0; n < partitions_.size(); ++n) {
     const auto& p = partitions_[n];
     const pomdp::Vector b = p.compiled.projectBelief(world_, belief_, entryWaypoint(static_cast<int>(n)), holding());
-    d.values.push_back(p.policy.value(b));
+    // The solved lower bound, floored by the value of stopping at once: off
+    // the beliefs the solver sampled the alpha vectors can undervalue a room
+    // whose objects are already known, and argmin would send the robot back
+    // to it for ever.
+    d.values.push_back(std::max(p.policy.value(b), p.compiled.stopValue(b)));
   }
-  // Algorithm 1: argmax for a task, argmin for information gain; first on ties.
-  d.selected = 0;
-  for (size_t n = 1; n < d.values.size(); ++n) {
-    const bool better = settings_.task ? d.values[n] > d.values[d.selected] : d.values[n] < d.values[d.selected];
+  // Algorithm 1: argmax for a task, argmin for information gain; first on
+  // ties; partitions that just idled only when every partition did.
+  const bool allIdle = std::all_of(idle_.begin(), idle_.end(), [](char i) { return i != 0; });
+  d.idle.assign(idle_.size(), 0);
+  if (!allIdle) d.idle = idle_;
+  d.selected = -1;
+  for (size_t n = 0; n < d.values.size(); ++n) {
+    if (idle_[n] && !allIdle) continue;
+    const bool better = d.selected < 0 || (settings_.task ? d.values[n] > d.values[d.selected]
+                                                          : d.values[n] < d.values[d.selected]);
     if (better) d.selected = static_cast<int>(n);
   }
   return d;
@@ -198,6 +210,7 @@ void Coordinator::runEpisode(int n) {
   std::vector<int> constant(static_cast<size_t>(c.model.numActions()));
   for (int a = 0; a < c.model.numActions(); ++a) constant[a] = constantObservation(c.model, a);
 
+  bool idled = false;
   int actions = 0;
   while (actions < settings_.episodeBudget && !finished()) {
     const int a = p.policy.action(b);
@@ -218,6 +231,7 @@ void Coordinator::runEpisode(int n) {
       if (actions == 0) {  // nothing worth doing here: the robot idles one step
         simulator_.tick();
         recordStep(n, actionName(c, a), "-", commits);
+        idled = true;
       }
       break;
     }
@@ -230,7 +244,7 @@ void Coordinator::runEpisode(int n) {
         graspedCarried = simulator_.grasp(action.object) && action.object == settings_.carried;
         break;
       case compile::DomainAction::Kind::Place:
-        simulator_.place();
+        simulator_.place(settings_.task ? settings_.target : -1);
         break;
       default:
         break;
@@ -286,6 +300,11 @@ void Coordinator::runEpisode(int n) {
     recordStep(n, actionName(c, a), observationText, commits);
 
   }
+
+  if (idled)
+    idle_[static_cast<size_t>(n)] = 1;
+  else if (!observations.empty() || actions > 0)
+    std::fill(idle_.begin(), idle_.end(), 0);
 
   // Fold the episode into the global belief.
   if (settings_.update == GlobalUpdate::Program) {

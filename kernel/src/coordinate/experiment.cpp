@@ -31,10 +31,7 @@
 #include "semap/dsl/loader.hpp"
 #include "semap/sim/simulator.hpp"
 
-#if __has_include("../compile/compiler.cpp")
 namespace semap::coordinate {
-
-bool experimentsAvailable() { return true; }
 
 namespace fs = std::filesystem;
 
@@ -512,8 +509,8 @@ std::vector<SweepPoint> runSweep(const std::string& worldPath, const ExperimentO
 }
 
 const std::vector<std::string>& sensitivityParameters() {
-  static const std::vector<std::string> names{"decay", "false_positive", "detection", "commit_reward", "move_cost",
-                                              "budget"};
+  static const std::vector<std::string> names{"decay",         "false_positive", "detection", "reference_volume",
+                                              "commit_reward", "move_cost",      "budget"};
   return names;
 }
 
@@ -542,6 +539,7 @@ std::vector<SweepPoint> runSensitivity(const std::string& worldPath, const Exper
         if (parameter == "decay") w.belief.decayRate = x;
         if (parameter == "false_positive") w.sensor.falsePositive = x;
         if (parameter == "detection") w.sensor.maxDetection = x;
+        if (parameter == "reference_volume") w.sensor.referenceVolume = x;
         if (parameter == "commit_reward") w.objective.commitReward = x;
         if (parameter == "move_cost") w.robot.moveCostPerMetre = x;
       };
@@ -602,34 +600,3 @@ std::vector<SweepPoint> runSensitivity(const std::string& worldPath, const Exper
 }
 
 }  // namespace semap::coordinate
-
-#else  // no world compiler in this tree yet
-
-namespace semap::coordinate {
-
-namespace {
-[[noreturn]] void missingCompiler() {
-  throw Error("semap run needs the world compiler (kernel/src/compile/compiler.cpp), which this build lacks");
-}
-}  // namespace
-
-bool experimentsAvailable() { return false; }
-PreparedWorld prepareWorld(const std::string&, const ExperimentOptions&, const std::string&) { missingCompiler(); }
-void savePolicies(const std::string&, const std::vector<PartitionPolicy>&) { missingCompiler(); }
-Trace simulate(const PreparedWorld&, const ExperimentOptions&, uint64_t) { missingCompiler(); }
-ExperimentResult runExperiment(const std::string&, const ExperimentOptions&) { missingCompiler(); }
-std::vector<SweepPoint> runSweep(const std::string&, const ExperimentOptions&, const std::vector<double>&, int) {
-  missingCompiler();
-}
-const std::vector<std::string>& sensitivityParameters() {
-  static const std::vector<std::string> names;
-  return names;
-}
-std::vector<SweepPoint> runSensitivity(const std::string&, const ExperimentOptions&, const std::string&,
-                                       const std::vector<double>&, int) {
-  missingCompiler();
-}
-
-}  // namespace semap::coordinate
-
-#endif

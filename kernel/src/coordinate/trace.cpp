@@ -63,7 +63,7 @@ void writeDecisionCsv(const std::string& path, const std::vector<std::string>& p
   for (const auto& d : trace.decisions)
     for (size_t n = 0; n < d.values.size(); ++n)
       out << d.step << ',' << csvField(partitionName(partitionNames, static_cast<int>(n))) << ',' << d.values[n] << ','
-          << (static_cast<int>(n) == d.selected ? 1 : 0) << "\n";
+          << (static_cast<int>(n) == d.selected ? 1 : 0) << ',' << (n < d.idle.size() && d.idle[n] ? 1 : 0) << "\n";
   if (!out) throw Error("cannot write '" + path + "'");
 }
 

@@ -10,16 +10,13 @@
 
 #include "semap/core/error.hpp"
 #include "semap/pomdp/io.hpp"
+#include "shortest_number.hpp"
 
 namespace semap::pomdp {
 
 namespace {
 
-std::string num(double x) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
+std::string num(double x) { return detail::shortestNumber(x); }
 
 bool reserved(const std::string& s) {
   return s == "discount" || s == "values" || s == "states" || s == "actions" || s == "observations" ||

@@ -19,16 +19,13 @@
 
 #include "semap/core/diagnostics.hpp"
 #include "semap/core/error.hpp"
+#include "shortest_number.hpp"
 
 namespace semap::pomdp {
 
 namespace {
 
-std::string num(double x) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
+std::string num(double x) { return detail::shortestNumber(x); }
 
 std::string token(const std::string& s) {
   std::string out;

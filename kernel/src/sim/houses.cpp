@@ -57,19 +57,20 @@ void roomPartitions(world::WorldModel& w) {
   w.partitioner = "rooms";
 }
 
-/// The parameter values the experiments use where the paper gives none
-/// (docs/experiments.md, "Parameters").
+/// The parameter values of examples/apartment/equipment.world, where the
+/// paper gives none (docs/dsl-reference.md, "Values chosen for the apartment"):
+/// the generated houses and the world files describe the same robot.
 void defaults(world::WorldModel& w) {
-  w.robot.moveCostPerMetre = 0.1;
-  w.robot.perceiveCost = 0.1;
-  w.sensor.maxDetection = 0.9;
-  w.sensor.distanceDecay = 0.3;
-  w.sensor.referenceVolume = 0.2;
+  w.robot.moveCostPerMetre = 0.05;
+  w.robot.perceiveCost = 0.05;
+  w.sensor.maxDetection = 0.95;
+  w.sensor.distanceDecay = 0.8;
+  w.sensor.referenceVolume = 0.1;
   w.sensor.falsePositive = 0.05;
-  w.sensor.range = 1.5;
-  w.belief.decayRate = 0.02;
+  w.sensor.range = 3.0;
+  w.belief.decayRate = 0.01;
   w.objective.beta = 0.9;
-  w.objective.commitReward = 1.0;
+  w.objective.commitReward = 0.19;
   w.discount = 0.95;
 }
 

@@ -78,8 +78,9 @@ bool Simulator::grasp(int object) {
   return true;
 }
 
-bool Simulator::place() {
+bool Simulator::place(int beside) {
   if (state_.held < 0) return false;
+  if (beside >= 0 && truePlacement(beside) != state_.robotPlacement) return false;  // the robot keeps it
   state_.overrides[state_.held] = state_.robotPlacement;
   state_.overrideStep[state_.held] = state_.step;
   state_.held = -1;

@@ -61,7 +61,6 @@ uint64_t chooseSeed(const GlobalOptions& global, const RunOptions& run) {
 }  // namespace
 
 void registerRunCommands(CLI::App& app, GlobalOptions& options) {
-  if (!coordinate::experimentsAvailable()) return;  // registered only when it works
   auto run = std::make_shared<RunOptions>();
   auto* cmd = app.add_subcommand("run", "run an experiment: solve every partition, coordinate the robot in the "
                                         "simulated house, write traces, a manifest and plots");
@@ -87,7 +86,7 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
   cmd->add_option("--sweep-error", run->sweep, "robustness sweep: comma-separated error factors, e.g. 1,1.5,2,3");
   cmd->add_option("--vary", run->vary,
                   "sensitivity sweep: PARAM=V1,V2,... with PARAM one of decay, false_positive, detection, "
-                  "commit_reward, move_cost, budget");
+                  "reference_volume (litres), commit_reward, move_cost, budget");
   cmd->add_option("--seeds", run->seeds, "sweep: runs per error factor (default run.runs, at least 4)")
       ->check(CLI::PositiveNumber);
   cmd->callback([run, &options] {

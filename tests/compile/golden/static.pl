@@ -94,7 +94,7 @@ object(pringles,snack,1.0).
 % ---- the camera model: detection falls with distance, rises with volume ----
 sensor_max_detection(0.94999999999999996).
 sensor_distance_decay(0.80000000000000004).
-sensor_reference_volume(0.20000000000000001).
+sensor_reference_volume(0.10000000000000001).
 sensor_range(3.0).
 sensor_false_positive(0.050000000000000003).
 detection(O,Q,R,P) :- object(O,_,V), distance(R,Q,D), sensor_range(Max), D =< Max,
@@ -106,7 +106,7 @@ P::detected(O,R,T) :- perception(T,R), at(O,Q), detection(O,Q,R,P).
 P::detected(O,R,T) :- perception(T,R), object(O,_,_), sensor_false_positive(P).
 
 % ---- knowledge written in the world file ----
-% <src>/examples/apartment/equipment.world:28:12
+% <src>/examples/apartment/equipment.world:29:12
 
   % what the objects are; passed verbatim into the ProbLog program
   kind_of(mug_gray, mug).

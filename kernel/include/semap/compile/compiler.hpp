@@ -98,6 +98,14 @@ struct CompiledPartition {
   /// rescales the outside placements proportionally).
   void liftMarginal(const world::WorldModel& world, GlobalBelief& belief, int objectFactor,
                     const std::vector<double>& localMarginal) const;
+  /// The value of ending the episode at `belief`: doNothing for ever, which
+  /// changes nothing and observes nothing, so the best information-reward
+  /// choices stay the best, (R(b, doNothing) + max_c R_IR(b, c)) / (1 - gamma).
+  /// It is the value of a real policy, hence a lower bound of V*(b) that any
+  /// solved policy can be floored with (Coordinator does).
+  double stopValue(const pomdp::Vector& belief) const;
+  /// The model index of doNothing, -1 when the partition has none.
+  int doNothingAction() const;
 };
 
 /// The partitions of a world: its explicit ones when it declares some, else

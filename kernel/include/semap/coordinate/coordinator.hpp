@@ -78,7 +78,8 @@ struct StepRecord {
 /// One macro decision: V_n(b^n) of every partition and the one selected.
 struct DecisionRecord {
   int step = 0;
-  std::vector<double> values;
+  std::vector<double> values;  ///< V_n(b^n): the policy's value floored by the value of stopping
+  std::vector<char> idle;      ///< per partition: passed over, its last episode stopped at once
   int selected = -1;
 };
 
@@ -144,6 +145,11 @@ class Coordinator {
   CoordinatorSettings settings_;
   PosteriorFunction posterior_;
   compile::GlobalBelief belief_;
+  /// Per partition: its last episode ended at once (its policy would rather
+  /// stop), and nothing has been observed since. Selection passes over such
+  /// partitions while another remains, else argmin/argmax could pick the same
+  /// idle room for ever.
+  std::vector<char> idle_;
   compile::GlobalBelief shown_;  ///< the belief the trace reports (within an episode: the Eq. 13 lift)
   int lastDecayStep_ = 0;
   Trace trace_;

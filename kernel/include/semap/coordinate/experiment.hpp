@@ -16,9 +16,6 @@
 
 namespace semap::coordinate {
 
-/// True when this build can run experiments (it has the world compiler).
-bool experimentsAvailable();
-
 /// What a run is asked to do beyond the run configuration.
 struct ExperimentOptions {
   RunConfig config = RunConfig::fromOverrides({});  ///< plugins, [solver] termination, [run] keys

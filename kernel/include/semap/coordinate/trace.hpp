@@ -19,7 +19,7 @@ inline const std::vector<std::string>& stepColumns() {
 }
 /// Columns of decisions.csv, in order.
 inline const std::vector<std::string>& decisionColumns() {
-  static const std::vector<std::string> c{"step", "partition", "value", "selected"};
+  static const std::vector<std::string> c{"step", "partition", "value", "selected", "idle"};
   return c;
 }
 

@@ -49,8 +49,10 @@ class Simulator {
   double trueDetectionProbability(int object) const;
   /// Grasps `object` if it is truly at the robot's placement and the gripper is empty; returns success.
   bool grasp(int object);
-  /// Places the held object at the robot's placement; returns false if nothing is held.
-  bool place();
+  /// Places the held object at the robot's placement, beside object `beside`
+  /// when one is given (>= 0): where that object truly is not, the robot keeps
+  /// holding. Returns false when nothing was put down.
+  bool place(int beside = -1);
   /// The object held, -1 when the gripper is empty.
   int held() const { return state_.held; }
   /// True when `carried` sits (not held) at the true placement of `target` (the task's "next to").
