@@ -355,12 +355,13 @@ ExperimentResult runExperiment(const std::string& worldPath, const ExperimentOpt
   if (out.empty()) out = defaultOut(options, prepared.world, "run");
   fs::create_directories(out);
   result.outDir = out;
-  savePolicies(out + "/policies.json", prepared.partitions);
+  const int every = static_cast<int>(options.config.run.getInt("checkpoint_every"));
+  const bool withPolicies = options.savePolicies || every > 0 || options.stopAfter > 0 || !options.resume.empty();
+  if (withPolicies) savePolicies(out + "/policies.json", prepared.partitions);
 
   auto run = makeRun(prepared, options, 0);
   Coordinator& loop = *run->loop;
   if (!options.resume.empty()) loop.loadCheckpoint(options.resume);
-  const int every = static_cast<int>(options.config.run.getInt("checkpoint_every"));
   const std::string checkpoint = out + "/checkpoint.json";
   int nextCheckpoint = every > 0 ? (loop.step() / every + 1) * every : -1;
   bool interrupted = false;
@@ -389,8 +390,10 @@ ExperimentResult runExperiment(const std::string& worldPath, const ExperimentOpt
   manifest["resumed_from"] = options.resume;
   manifest["mean_hellinger"] = result.summary.meanHellinger;
   manifest["task_completed"] = result.summary.taskCompleted;
-  manifest["outputs"] = {"steps.csv", "decisions.csv", "summary.txt", "policies.json", "hellinger.png",
+  manifest["outputs"] = {"steps.csv", "decisions.csv", "summary.txt", "hellinger.png",
                          "hellinger.svg", "values.png", "values.svg"};
+  if (withPolicies) manifest["outputs"].push_back("policies.json");
+  if (interrupted || every > 0) manifest["outputs"].push_back("checkpoint.json");
   writeJson(out + "/manifest.json", manifest);
 
   const std::string text = summaryText(prepared, result.summary, options) + (interrupted ? "interrupted: resume with --resume " + checkpoint + "\n" : "");

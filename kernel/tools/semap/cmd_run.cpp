@@ -23,6 +23,7 @@ struct RunOptions {
   std::string resume;
   std::string policies;
   int stopAfter = 0;
+  bool savePolicies = false;
   bool noPlots = false;
   bool quiet = false;
   std::string sweep;
@@ -81,6 +82,8 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--stop-after", run->stopAfter, "stop after N steps, leaving a checkpoint (as if interrupted)")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--save-policies", run->savePolicies,
+                "write policies.json (every alpha vector; written anyway when checkpointing) for a later --policies");
   cmd->add_flag("--no-plots", run->noPlots, "do not draw plots");
   cmd->add_flag("--quiet", run->quiet, "no summary on stdout");
   cmd->add_option("--sweep-error", run->sweep, "robustness sweep: comma-separated error factors, e.g. 1,1.5,2,3");
@@ -100,6 +103,7 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
     o.resume = run->resume;
     o.policies = run->policies;
     o.stopAfter = run->stopAfter;
+    o.savePolicies = run->savePolicies;
     o.plots = !run->noPlots;
     o.quiet = run->quiet;
     GlobalOptions chosen = options;

@@ -28,6 +28,10 @@ struct ExperimentOptions {
   std::string resume;                      ///< a checkpoint to resume from
   std::string policies;                    ///< a policies.json whose policies are reused where identities match
   int stopAfter = 0;                       ///< > 0: stop (checkpointed) after this many steps, as if interrupted
+  /// Write policies.json (every alpha vector: tens of MB for the apartment).
+  /// It is written anyway whenever a checkpoint may be (checkpoint_every,
+  /// stopAfter, resume), since a resumed run needs the same policies.
+  bool savePolicies = false;
   bool plots = true;
   bool quiet = false;                      ///< no summary on stdout
   /// Applied to the loaded world before it is compiled (the sensitivity sweep's parameter).
