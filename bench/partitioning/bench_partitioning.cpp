@@ -1,23 +1,21 @@
 // Rooms vs whole: for each house, partition it by rooms and as one whole,
-// compile every partition's POMDP-IR, solve it with a solver plugin under a
-// time budget, and print |S|, |Gamma|, the bytes of the models and policies
-// and the solve times, with the whole/rooms ratios. Models larger than
-// --max-states are sized (compile::partitionSize) but not built or solved.
+// compile every partition's POMDP-IR and print |S|, the bytes of the models,
+// the cost of one point-based backup at b0 (a unit of solver work that does
+// not depend on a time budget: the median of --repeats backups against the
+// blind value function), and a solve to --precision under --timeout per
+// partition: seconds, whether every partition converged, the largest gap at
+// b0 left, |Gamma| and the policies' bytes; then the whole/rooms ratios.
+// Models larger than --max-states are sized (compile::partitionSize) but not
+// built.
 //
-//   bench_partitioning [--solver perseus] [--timeout 2] [--objects 2] [--max-states 20000]
+//   bench_partitioning [--solver sarsop] [--timeout 10] [--precision 0.05] [--objects 2]
+//                      [--max-states 20000] [--rooms 4 6 8 12 16]
 
 #include <CLI/CLI.hpp>
 
-#if !__has_include("../../kernel/src/compile/compiler.cpp")
-// Transitional: the world compiler is not in this tree yet.
-#include <cstdio>
-int main() {
-  std::fprintf(stderr, "bench_partitioning: needs the world compiler (kernel/src/compile/compiler.cpp)\n");
-  return 1;
-}
-#else
-
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -27,6 +25,7 @@ int main() {
 #include "semap/core/error.hpp"
 #include "semap/core/parallel.hpp"
 #include "semap/dsl/loader.hpp"
+#include "semap/pomdp/backup.hpp"
 #include "semap/plugin/loader.hpp"
 #include "semap/sim/houses.hpp"
 #include "semap/world/partitioning.hpp"
@@ -56,13 +55,15 @@ struct Row {
   size_t alphaVectors = 0;
   size_t policyBytes = 0;
   double solveSeconds = 0;
+  double backupMs = 0;   ///< one backup at b0 of every partition, summed
+  double worstGap = 0;   ///< largest upper - lower at b0 over the partitions (solvers with an upper bound)
   bool solved = true;
   std::string note;
 };
 
 Row measure(const std::string& house, const world::WorldModel& w, const std::string& partitioning,
             const std::vector<world::Partition>& parts, const std::string& solverName, double timeout,
-            size_t maxStates) {
+            double precision, int repeats, size_t maxStates) {
   Row row;
   row.house = house;
   row.rooms = static_cast<int>(w.rooms.size());
@@ -83,17 +84,35 @@ Row measure(const std::string& house, const world::WorldModel& w, const std::str
   for (const auto& p : parts) compiled.push_back(compiler.compilePartition(p));
   pomdp::Termination termination;
   termination.timeLimitSeconds = timeout;
+  termination.precision = precision;
   bool allConverged = true;
   for (const auto& c : compiled) {
     row.modelBytes += modelBytes(c.model);
+    {  // the unit of work: one backup at b0 against the one-vector blind bound
+      pomdp::BackupContext context(c.model);
+      pomdp::AlphaVector blind;
+      blind.values = pomdp::Vector::Constant(c.model.numStates(), c.model.minReward() / (1 - c.model.discount));
+      blind.action = 0;
+      const std::vector<pomdp::AlphaVector> gamma{blind};
+      std::vector<double> ms;
+      for (int k = 0; k < repeats; ++k) {
+        const auto start = std::chrono::steady_clock::now();
+        const auto a = pomdp::backup(context, gamma, c.model.initialBelief);
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        if (a.values.size() != c.model.numStates()) throw Error("backup returned a wrong-sized vector");
+      }
+      std::nth_element(ms.begin(), ms.begin() + static_cast<long>(ms.size() / 2), ms.end());
+      row.backupMs += ms[ms.size() / 2];
+    }
     auto solver = loadSolver(solverName);
     const auto result = solver->solve(c.model, c.model.initialBelief, termination, 1);
     row.solveSeconds += result.seconds;
     row.alphaVectors += result.policy.size();
     row.policyBytes += result.policy.size() * static_cast<size_t>(c.model.numStates()) * sizeof(double);
+    if (result.upperBound) row.worstGap = std::max(row.worstGap, *result.upperBound - result.lowerBound);
     allConverged &= result.status == pomdp::SolveStatus::Converged;
   }
-  if (!allConverged) row.note = "time limit";
+  row.note = allConverged ? "converged" : "time limit";
   return row;
 }
 
@@ -110,13 +129,19 @@ std::string human(size_t bytes) {
 
 int main(int argc, char** argv) {
   CLI::App app{"rooms vs whole: solve time and memory of the partitioning"};
-  std::string solverName = "perseus";
-  double timeout = 2.0;
+  std::string solverName = "sarsop";
+  double timeout = 10.0;
+  double precision = 0.05;
+  int repeats = 21;
   int objects = 2;
   size_t maxStates = 20000;
   std::vector<int> sizes{4, 6, 8, 12, 16};
   app.add_option("--solver", solverName, "solver plugin")->capture_default_str();
-  app.add_option("--timeout", timeout, "seconds per solve")->capture_default_str();
+  app.add_option("--timeout", timeout, "seconds per partition's solve")->capture_default_str();
+  app.add_option("--precision", precision, "target gap at b0 of each solve")->capture_default_str();
+  app.add_option("--repeats", repeats, "backups timed per partition (the median is kept)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--objects", objects, "objects in the generated houses")->capture_default_str();
   app.add_option("--max-states", maxStates, "largest model built and solved")->capture_default_str();
   app.add_option("--rooms", sizes, "generated house sizes")->capture_default_str();
@@ -137,22 +162,36 @@ int main(int argc, char** argv) {
     }
     for (int r : sizes) houses.emplace_back("generated", sim::generatedHouse(r, objects, 7));
 
-    std::printf("%-10s %5s %-9s %5s %9s %9s %10s %7s %10s %9s %s\n", "house", "rooms", "partition", "parts",
-                "max|S|", "sum|S|", "model", "|Gamma|", "policy", "solve s", "note");
+    std::printf("solver %s, %.0f s and precision %g per partition, one thread\n", solverName.c_str(), timeout,
+                precision);
+    std::printf("%-10s %5s %-9s %5s %9s %9s %10s %10s %9s %9s %7s %10s %s\n", "house", "rooms", "partition",
+                "parts", "max|S|", "sum|S|", "model", "backup ms", "solve s", "max gap", "|Gamma|", "policy",
+                "note");
     for (auto& [name, w] : houses) {
-      const Row rooms = measure(name, w, "rooms", world::partitionByRooms(w), solverName, timeout, maxStates);
-      const Row whole = measure(name, w, "whole", world::partitionWhole(w), solverName, timeout, maxStates);
-      for (const Row* r : {&rooms, &whole})
-        std::printf("%-10s %5d %-9s %5zu %9zu %9zu %10s %7zu %10s %9.2f %s\n", r->house.c_str(), r->rooms,
-                    r->partitioning.c_str(), r->partitions, r->maxStates, r->sumStates,
-                    r->solved ? human(r->modelBytes).c_str() : "-", r->alphaVectors,
-                    r->solved ? human(r->policyBytes).c_str() : "-", r->solveSeconds, r->note.c_str());
+      const Row rooms = measure(name, w, "rooms", world::partitionByRooms(w), solverName, timeout, precision,
+                                repeats, maxStates);
+      const Row whole = measure(name, w, "whole", world::partitionWhole(w), solverName, timeout, precision,
+                                repeats, maxStates);
+      for (const Row* r : {&rooms, &whole}) {
+        if (r->solved)
+          std::printf("%-10s %5d %-9s %5zu %9zu %9zu %10s %10.3f %9.2f %9.3g %7zu %10s %s\n", r->house.c_str(),
+                      r->rooms, r->partitioning.c_str(), r->partitions, r->maxStates, r->sumStates,
+                      human(r->modelBytes).c_str(), r->backupMs, r->solveSeconds, r->worstGap, r->alphaVectors,
+                      human(r->policyBytes).c_str(), r->note.c_str());
+        else
+          std::printf("%-10s %5d %-9s %5zu %9zu %9zu %10s %10s %9s %9s %7s %10s %s\n", r->house.c_str(), r->rooms,
+                      r->partitioning.c_str(), r->partitions, r->maxStates, r->sumStates, "-", "-", "-", "-", "-",
+                      "-", r->note.c_str());
+      }
       std::printf("%-10s %5s whole/rooms: states x%.1f", "", "",
                   static_cast<double>(whole.sumStates) / static_cast<double>(std::max<size_t>(1, rooms.sumStates)));
       if (whole.solved && rooms.solved && rooms.modelBytes > 0)
-        std::printf(", model bytes x%.1f, solve time x%.1f", static_cast<double>(whole.modelBytes) / rooms.modelBytes,
+        std::printf(", model bytes x%.1f, backup time x%.1f, solve time x%.1f",
+                    static_cast<double>(whole.modelBytes) / rooms.modelBytes,
+                    whole.backupMs / std::max(1e-9, rooms.backupMs),
                     whole.solveSeconds / std::max(1e-9, rooms.solveSeconds));
       std::printf("\n");
+      std::fflush(stdout);
     }
   } catch (const Error& e) {
     std::cerr << "bench_partitioning: " << e.what() << "\n";
@@ -160,5 +199,3 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
-
-#endif
