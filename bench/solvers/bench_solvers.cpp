@@ -178,7 +178,9 @@ struct LoadedSolver {
   std::shared_ptr<Solver> solver;
 };
 
-std::vector<LoadedSolver> loadSolvers(const fs::path& dir, const std::vector<std::string>& only) {
+// `sets` holds "solver.name=value" overrides of the plugins' parameters.
+std::vector<LoadedSolver> loadSolvers(const fs::path& dir, const std::vector<std::string>& only,
+                                      const std::vector<std::string>& sets) {
   std::vector<LoadedSolver> result;
   std::vector<fs::path> files;
   if (fs::is_directory(dir))
@@ -192,7 +194,21 @@ std::vector<LoadedSolver> loadSolvers(const fs::path& dir, const std::vector<std
       if (!solver) continue;
       const std::string name = solver->info().name;
       if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
-      solver->configure(ParamSet(solver->parameters()));
+      const auto specs = solver->parameters();
+      ParamSet params(specs);
+      for (const auto& text : sets) {
+        const auto dot = text.find('.'), eq = text.find('=');
+        if (dot == std::string::npos || eq == std::string::npos || eq < dot)
+          throw Error("--set wants solver.name=value, not '" + text + "'");
+        if (text.substr(0, dot) != name) continue;
+        const std::string key = text.substr(dot + 1, eq - dot - 1);
+        const auto spec = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& s) { return s.name == key; });
+        if (spec == specs.end()) throw Error(name + " has no parameter '" + key + "'");
+        ParamValue value;
+        if (auto err = parseParam(*spec, text.substr(eq + 1), value)) throw Error(*err);
+        params.set(key, value);
+      }
+      solver->configure(params);
       result.push_back({name, solver});
     } catch (const std::exception& e) {
       std::cerr << "bench_solvers: skipping " << f.string() << ": " << e.what() << "\n";
@@ -291,8 +307,8 @@ int main(int argc, char** argv) {
   uint64_t seed = 42;
   std::string dir = std::string(SEMAP_SHARED_DIR) + "/benchmarks/pomdp";
   std::string pluginDir = SEMAP_PLUGIN_DIR;
-  std::vector<std::string> only, problems;
-  bool skipIr = false, onlyIr = false;
+  std::vector<std::string> only, problems, sets;
+  bool skipIr = false, onlyIr = false, verbose = false;
   int64_t irIterations = 10;
   app.add_option("--budget", budget, "seconds per solve (default 10)");
   app.add_flag("--quick", quick, "1 s per solve, 200 simulated runs, a smaller IR room benchmark");
@@ -303,6 +319,8 @@ int main(int argc, char** argv) {
   app.add_option("--plugins", pluginDir, "folder of solver plugins");
   app.add_option("--solver", only, "only these solvers (repeatable)");
   app.add_option("--problem", problems, "only these problems, by file stem (repeatable)");
+  app.add_option("--set", sets, "solver.name=value: a solver parameter (repeatable)");
+  app.add_flag("--verbose", verbose, "also print each solver's closing message (beliefs, sweeps, ...)");
   app.add_flag("--no-ir", skipIr, "skip the factored-IR table");
   app.add_flag("--only-ir", onlyIr, "only the factored-IR table");
   app.add_option("--ir-iterations", irIterations, "iterations (sweeps / stages) of each full solve in the IR table");
@@ -314,7 +332,7 @@ int main(int argc, char** argv) {
   parallel::setThreads(threads);
 
   try {
-    const auto solvers = loadSolvers(pluginDir, only);
+    const auto solvers = loadSolvers(pluginDir, only, sets);
     if (solvers.empty()) {
       std::cerr << "bench_solvers: no solver plugins in " << pluginDir << "\n";
       return 1;
@@ -383,6 +401,7 @@ int main(int argc, char** argv) {
                      pomdp::toString(r.status), ref ? fmtOpt(ref->lower) : "-", ref ? fmtOpt(ref->upper) : "-",
                      ref ? fmt::format("{:g}", ref->budget) : "-", pub != published.end() ? pub->second.pbvi : "-",
                      pub != published.end() ? pub->second.perseus : "-");
+          if (verbose) fmt::print("{:<15} {:<8} {}\n", "", "", r.message);
           std::fflush(stdout);
         }
       }

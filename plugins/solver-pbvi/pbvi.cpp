@@ -45,6 +45,13 @@ std::vector<ParamSpec> PbviSolver::parameters() const {
       ParamSpec::integer("expansions", 0, 0.0, 1e6, "maximum number of expansions (0 = until max_beliefs)"),
       ParamSpec::integer("policy_beliefs", 4, 0.0, 1e4,
                          "greedy-policy trajectories per expansion whose beliefs join B (0 = the paper's expansion only)"),
+      ParamSpec::integer("trajectory_backups", 4, 0.0, 1e4,
+                         "greedy-policy runs from b0 after every sweep whose beliefs are backed up from the last back "
+                         "to b0 (0 = off)"),
+      ParamSpec::integer("trajectory_join", 10, 0.0, 1e6,
+                         "at most this many beliefs of those runs join B after every sweep (0 = none)"),
+      ParamSpec::boolean("prune", true,
+                         "after every sweep drop the vectors not best at any belief of B (values on B unchanged)"),
       ParamSpec::choice("initial", "blind", {"blind", "min-reward"},
                         "initial value function: the blind-policy vectors, or one vector min R/(1-gamma)"),
   };
@@ -94,6 +101,9 @@ SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& in
   beliefSet.insert(b0);
   const std::vector<SparseBelief>& B = beliefSet.beliefs();
   const int policyTrajectories = static_cast<int>(p.getInt("policy_beliefs"));
+  const int backedUpTrajectories = static_cast<int>(p.getInt("trajectory_backups"));
+  const size_t joinTrajectories = static_cast<size_t>(p.getInt("trajectory_join"));
+  const bool prune = p.getBool("prune");
   const int policyDepth = std::clamp(static_cast<int>(std::ceil(2.0 / (1.0 - ctx.discount()))), 10, 200);
   std::vector<AlphaVector> gamma;
   if (p.getString("initial") == "blind")
@@ -168,9 +178,44 @@ SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& in
       pomdp::removeDuplicateVectors(next);
       gamma.swap(next);
       gm.assign(gamma);
+      if (prune) {
+        // keep only the vectors best at some belief of B: B's values stay
+        std::vector<size_t> best(B.size());
+        parallel::forEach(0, B.size(), [&](size_t i) { best[i] = gm.argmax(B[i]); });
+        std::vector<char> used(gamma.size(), 0);
+        for (size_t j : best) used[j] = 1;
+        size_t out = 0;
+        for (size_t j = 0; j < gamma.size(); ++j)
+          if (used[j]) {
+            if (out != j) gamma[out] = std::move(gamma[j]);
+            ++out;
+          }
+        if (out < gamma.size()) {
+          gamma.resize(out);
+          gm.assign(gamma);
+        }
+      }
       nextValues = pomdp::valuesAt(gm, B);
+      // b0's ancestors: greedy runs from b0 backed up from their ends back to
+      // b0, so that value found deep along the policy reaches b0 in one pass
+      if (backedUpTrajectories > 0) {
+        Rng rng = seeder.stream("pbvi.trajectories", static_cast<uint64_t>(sweeps));
+        std::vector<SparseBelief> visited;
+        const size_t before = B.size();
+        if (pomdp::backUpGreedyTrajectories(ctx, gamma, gm, b0, backedUpTrajectories, policyDepth, rng,
+                                            joinTrajectories > 0 ? &visited : nullptr,
+                                            [&] { return watch.interrupted(); }) > 0)
+          nextValues = pomdp::valuesAt(gm, B);
+        for (size_t v = 0; v < visited.size() && B.size() < maxBeliefs && B.size() - before < joinTrajectories; ++v)
+          beliefSet.insert(visited[v]);
+        if (B.size() > before) {
+          const std::vector<SparseBelief> grown(B.begin() + static_cast<std::ptrdiff_t>(before), B.end());
+          const std::vector<double> grownValues = pomdp::valuesAt(gm, grown);
+          nextValues.insert(nextValues.end(), grownValues.begin(), grownValues.end());
+        }
+      }
       double change = 0;
-      for (size_t i = 0; i < B.size(); ++i) change = std::max(change, std::abs(nextValues[i] - values[i]));
+      for (size_t i = 0; i < values.size(); ++i) change = std::max(change, std::abs(nextValues[i] - values[i]));
       values.swap(nextValues);
       report();
       if (change < termination.precision) {

@@ -48,6 +48,9 @@ std::vector<ParamSpec> PerseusSolver::parameters() const {
                          "beliefs backed up together per step of a stage (1 = the paper; more backs up in parallel)"),
       ParamSpec::integer("policy_beliefs", 4, 0.0, 1e4,
                          "greedy-policy trajectories per stage whose beliefs join B (0 = the paper's fixed B; B grows to at most twice its size)"),
+      ParamSpec::integer("trajectory_backups", 4, 0.0, 1e4,
+                         "greedy-policy runs from b0 after every stage whose beliefs are backed up from the last back "
+                         "to b0, adding only vectors that raise a value (0 = off)"),
       ParamSpec::real("stage_precision", 0.0, 0.0, 1e6,
                       "stop when a stage improves no belief by more than this (0 = use the termination's precision)"),
   };
@@ -93,6 +96,7 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
   const std::vector<SparseBelief>& B = beliefSet.beliefs();
   size_t n = B.size();
   const int policyTrajectories = static_cast<int>(p.getInt("policy_beliefs"));
+  const int backedUpTrajectories = static_cast<int>(p.getInt("trajectory_backups"));
   const int policyDepth = std::clamp(static_cast<int>(std::ceil(2.0 / (1.0 - ctx.discount()))), 10, 200);
   const size_t maxBeliefs = 2 * std::max(count, n);
 
@@ -127,6 +131,19 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
     if (auto why = watch.reason(stage)) {
       result.status = *why;
       break;
+    }
+    // b0's ancestors: greedy runs from b0 backed up from their ends back to
+    // b0 before the stage; a vector joins V only where it raises a value, so
+    // none decreases, and the stage then builds on them
+    double passImprovement = 0;
+    if (backedUpTrajectories > 0) {
+      Rng rng = seeder.stream("perseus.trajectories", static_cast<uint64_t>(stage));
+      if (pomdp::backUpGreedyTrajectories(ctx, V, Vm, b0, backedUpTrajectories, policyDepth, rng, nullptr,
+                                          [&] { return watch.interrupted(); }) > 0) {
+        std::vector<double> raised = pomdp::valuesAt(Vm, B);
+        for (size_t i = 0; i < n; ++i) passImprovement = std::max(passImprovement, raised[i] - values[i]);
+        values.swap(raised);
+      }
     }
     Rng stageRng = seeder.stream("perseus.stage", static_cast<uint64_t>(stage));
     todo.resize(n);
@@ -196,7 +213,7 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
     pomdp::removeDuplicateVectors(newV);
     AlphaMatrix newVm(newV);
     std::vector<double> nextValues = pomdp::valuesAt(newVm, B);
-    double improvement = 0;
+    double improvement = passImprovement;
     for (size_t i = 0; i < n; ++i) improvement = std::max(improvement, nextValues[i] - values[i]);
     V.swap(newV);
     Vm = std::move(newVm);

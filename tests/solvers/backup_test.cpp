@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "semap/core/error.hpp"
 #include "semap/core/parallel.hpp"
@@ -220,6 +221,96 @@ TEST(Exploration, DistinctBeliefsFromB0) {
   const auto B2 = exploreBeliefs(ctx, SparseBelief(m.initialBelief), 30, 10, again);
   ASSERT_EQ(B.size(), B2.size());
   for (size_t i = 0; i < B.size(); ++i) EXPECT_EQ(l1Distance(B[i], B2[i]), 0.0);
+}
+
+// The packed argmax against plain in-order sums, to the bit: Gamma sizes
+// around the 16-column tiles, ties resolved to the lowest index.
+TEST(AlphaMatrix, ArgmaxIsTheInOrderSumToTheBit) {
+  Rng rng(11);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  const int S = 23;
+  for (size_t count : {1u, 2u, 15u, 16u, 17u, 33u, 70u}) {
+    std::vector<AlphaVector> gamma(count);
+    for (size_t j = 0; j < count; ++j) {
+      gamma[j].values = Vector(S);
+      for (int s = 0; s < S; ++s) gamma[j].values[s] = u(rng);
+    }
+    if (count > 20) gamma[19].values = gamma[3].values;  // a tie: index 3 must win where they are best
+    AlphaMatrix packed(gamma);
+    AlphaMatrix appended;
+    for (const auto& alpha : gamma) appended.append(alpha.values);
+    ASSERT_EQ(appended.size(), count);
+    for (int trial = 0; trial < 50; ++trial) {
+      SparseBelief b;
+      for (int s = 0; s < S; ++s)
+        if (u(rng) > 0) {
+          b.index.push_back(s);
+          b.mass.push_back(u(rng) + 5.0);
+        }
+      if (b.size() == 0) continue;
+      size_t want = 0;
+      double wantValue = 0;
+      for (size_t j = 0; j < count; ++j) {
+        double v = 0;
+        for (size_t k = 0; k < b.size(); ++k) v += b.mass[k] * gamma[j].values[b.index[k]];
+        if (j == 0 || v > wantValue) {
+          wantValue = v;
+          want = j;
+        }
+      }
+      for (const AlphaMatrix* m : {&packed, &appended}) {
+        double got = 0;
+        EXPECT_EQ(m->argmax(b, &got), want);
+        EXPECT_EQ(got, wantValue);
+      }
+    }
+  }
+}
+
+TEST(AlphaMatrix, AppendAfterAssign) {
+  const Model m = tigerModel();
+  const BackupContext ctx(m);
+  std::vector<AlphaVector> gamma = blindPolicyVectors(ctx);
+  AlphaMatrix gm(gamma);
+  gamma.push_back(minRewardVector(ctx));
+  gm.append(gamma.back().values);
+  const AlphaMatrix fresh(gamma);
+  ASSERT_EQ(gm.size(), fresh.size());
+  for (size_t j = 0; j < gm.size(); ++j)
+    for (int s = 0; s < 2; ++s) EXPECT_EQ(gm.at(s, j), fresh.at(s, j));
+  EXPECT_THROW(gm.append(Vector::Zero(3)), ModelError);
+}
+
+// Greedy runs backed up leaf to root: values only rise (on any belief), the
+// vectors stay in step with their matrix, and on Tiger the repeated passes
+// alone reach the optimum.
+TEST(Backup, GreedyTrajectoryBackupsNeverLowerAValue) {
+  const Model m = tigerModel();
+  const BackupContext ctx(m);
+  const SparseBelief b0(m.initialBelief);
+  Rng sample(3);
+  const auto B = exploreBeliefs(ctx, b0, 40, 10, sample);
+  std::vector<AlphaVector> gamma = blindPolicyVectors(ctx);
+  AlphaMatrix gm(gamma);
+  std::vector<double> before = valuesAt(gm, B);
+  Rng rng(9);
+  for (int pass = 0; pass < 60; ++pass) {
+    std::vector<SparseBelief> visited;
+    backUpGreedyTrajectories(ctx, gamma, gm, b0, 2, 20, rng, &visited);
+    EXPECT_FALSE(visited.empty());
+    ASSERT_EQ(gm.size(), gamma.size());
+    const std::vector<double> after = valuesAt(gm, B);
+    for (size_t i = 0; i < B.size(); ++i) EXPECT_GE(after[i], before[i]);
+    before = after;
+  }
+  EXPECT_NEAR(valueAt(gamma, m.initialBelief), 19.37137, 0.005 * 19.37137);
+  // deterministic given the random stream
+  std::vector<AlphaVector> g1 = blindPolicyVectors(ctx), g2 = g1;
+  AlphaMatrix m1(g1), m2(g2);
+  Rng r1(4), r2(4);
+  EXPECT_EQ(backUpGreedyTrajectories(ctx, g1, m1, b0, 3, 15, r1), backUpGreedyTrajectories(ctx, g2, m2, b0, 3, 15, r2));
+  ASSERT_EQ(g1.size(), g2.size());
+  for (size_t j = 0; j < g1.size(); ++j) EXPECT_EQ(g1[j].values, g2[j].values);
 }
 
 TEST(Backup, EmptyValueFunctionThrows) {

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -114,7 +115,6 @@ struct Workspace {
   std::vector<std::vector<int>> bucketIndex;    // per observation: support of b_ao
   std::vector<std::vector<double>> bucketMass;  // per observation: unnormalised mass
   std::vector<size_t> chosen;               // per (action, observation): chosen vector
-  Eigen::Matrix<double, 1, Eigen::Dynamic> rowValues;  // |Gamma| values at a belief
   Vector column;                            // one alpha vector unpacked from a matrix
   Vector accumulator;                       // the vector being built
   std::vector<int> irChoices;
@@ -175,18 +175,6 @@ void splitByObservation(const BackupContext& ctx, const int* index, const double
   }
 }
 
-size_t argmaxOfRow(const Eigen::Matrix<double, 1, Eigen::Dynamic>& row, double* value) {
-  size_t best = 0;
-  double bestValue = row[0];
-  for (Eigen::Index j = 1; j < row.size(); ++j)
-    if (row[j] > bestValue) {
-      bestValue = row[j];
-      best = static_cast<size_t>(j);
-    }
-  if (value) *value = bestValue;
-  return best;
-}
-
 // Chooses among the vectors of a std::vector<AlphaVector>.
 struct VectorSelector {
   const std::vector<AlphaVector>& gamma;
@@ -209,16 +197,80 @@ struct VectorSelector {
   const Vector& vector(size_t j, Workspace&) const { return gamma[j].values; }
 };
 
+// Two doubles with element-wise arithmetic (GCC/Clang vector extension, the
+// SSE2 / NEON register width). Element-wise + and * round exactly as the
+// scalar operations do.
+typedef double Packet __attribute__((vector_size(2 * sizeof(double))));
+inline Packet load(const double* p) {
+  Packet v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(double* p, const Packet& v) { std::memcpy(p, &v, sizeof v); }
+
 // Chooses among the columns of an AlphaMatrix.
 struct MatrixSelector {
   const AlphaMatrix& gamma;
   size_t size() const { return gamma.size(); }
+  // The values of all vectors at the belief, sum_k mass[k] G(index[k], j)
+  // accumulated in k order for every j (as a row-by-row pass would, so the
+  // sums are the same to the bit), computed 16 columns at a time with the
+  // partial sums in registers; the maximum is taken on the fly, lowest index
+  // on ties.
   size_t argmax(const int* index, const double* mass, size_t n, double* value) const {
-    auto& row = workspace().rowValues;
-    const auto& G = gamma.values();
-    row.setZero(G.cols());
-    for (size_t k = 0; k < n; ++k) row.noalias() += mass[k] * G.row(index[k]);
-    return argmaxOfRow(row, value);
+    const auto G = gamma.values();
+    const size_t N = static_cast<size_t>(G.cols());
+    const double* base = G.data();
+    const size_t stride = static_cast<size_t>(G.outerStride());
+    size_t best = 0;
+    double bestValue = 0;
+    auto consider = [&](const double* acc, size_t j0, size_t w) {
+      if (j0 == 0) bestValue = acc[0];
+      for (size_t t = 0; t < w; ++t)
+        if (acc[t] > bestValue) {
+          bestValue = acc[t];
+          best = j0 + t;
+        }
+    };
+    constexpr size_t W = 16;
+    size_t j0 = 0;
+    for (; j0 + W <= N; j0 += W) {
+      Packet a0{}, a1{}, a2{}, a3{}, a4{}, a5{}, a6{}, a7{};
+      for (size_t k = 0; k < n; ++k) {
+        const Packet m = Packet{mass[k], mass[k]};
+        const double* g = base + static_cast<size_t>(index[k]) * stride + j0;
+        a0 += m * load(g);
+        a1 += m * load(g + 2);
+        a2 += m * load(g + 4);
+        a3 += m * load(g + 6);
+        a4 += m * load(g + 8);
+        a5 += m * load(g + 10);
+        a6 += m * load(g + 12);
+        a7 += m * load(g + 14);
+      }
+      double acc[W];
+      store(acc, a0);
+      store(acc + 2, a1);
+      store(acc + 4, a2);
+      store(acc + 6, a3);
+      store(acc + 8, a4);
+      store(acc + 10, a5);
+      store(acc + 12, a6);
+      store(acc + 14, a7);
+      consider(acc, j0, W);
+    }
+    if (j0 < N) {
+      const size_t w = N - j0;
+      double acc[W] = {};
+      for (size_t k = 0; k < n; ++k) {
+        const double m = mass[k];
+        const double* g = base + static_cast<size_t>(index[k]) * stride + j0;
+        for (size_t t = 0; t < w; ++t) acc[t] += m * g[t];
+      }
+      consider(acc, j0, w);
+    }
+    if (value) *value = bestValue;
+    return best;
   }
   const Vector& vector(size_t j, Workspace& w) const {
     w.column = gamma.values().col(static_cast<Eigen::Index>(j));
@@ -315,6 +367,7 @@ AlphaVector backupImpl(const BackupContext& ctx, const Selector& gamma, const in
 }  // namespace
 
 void AlphaMatrix::assign(const std::vector<AlphaVector>& vectors) {
+  count_ = 0;
   if (vectors.empty()) {
     values_.resize(0, 0);
     return;
@@ -325,6 +378,19 @@ void AlphaMatrix::assign(const std::vector<AlphaVector>& vectors) {
     if (vectors[j].values.size() != S) throw ModelError("AlphaMatrix: alpha vectors of different sizes");
     values_.col(static_cast<Eigen::Index>(j)) = vectors[j].values;
   }
+  count_ = vectors.size();
+}
+
+void AlphaMatrix::append(const Vector& alpha) {
+  if (count_ > 0 && alpha.size() != values_.rows()) throw ModelError("AlphaMatrix: alpha vectors of different sizes");
+  const auto n = static_cast<Eigen::Index>(count_);
+  if (count_ == 0 || n == values_.cols()) {
+    Storage grown(alpha.size(), std::max<Eigen::Index>(8, 2 * n));
+    if (n > 0) grown.leftCols(n) = values_.leftCols(n);
+    values_.swap(grown);
+  }
+  values_.col(n) = alpha;
+  ++count_;
 }
 
 size_t AlphaMatrix::argmax(const SparseBelief& b, double* value) const {

@@ -1,6 +1,7 @@
 // Utilities shared by the point-based solver plugins: de-duplication of
 // vectors, belief sampling by random exploration, and termination checks.
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -136,6 +137,40 @@ std::vector<SparseBelief> greedyTrajectoryBeliefs(const BackupContext& context, 
     }
   }
   return visited;
+}
+
+size_t backUpGreedyTrajectories(const BackupContext& context, std::vector<AlphaVector>& vectors, AlphaMatrix& gamma,
+                                const SparseBelief& b0, int trajectories, int depth, Rng& rng,
+                                std::vector<SparseBelief>* visited, const std::function<bool()>& stop) {
+  size_t added = 0;
+  if (gamma.empty() || b0.size() == 0) return added;
+  std::vector<SparseBelief> path;
+  SparseBelief next;
+  for (int run = 0; run < trajectories; ++run) {
+    path.assign(1, b0);
+    int state = sampleState(b0, rng);
+    for (int t = 0; t < depth; ++t) {
+      const int a = vectors[gamma.argmax(path.back())].action;
+      const int nextState = sampleNextState(context, state, a, rng);
+      const int o = sampleObservation(context, nextState, a, rng);
+      if (updateBelief(context, path.back(), a, o, next) <= 0) break;
+      path.push_back(next);
+      state = nextState;
+    }
+    if (visited) visited->insert(visited->end(), path.begin() + 1, path.end());
+    // leaf to root: each backup sees the vectors its successors just gained
+    for (size_t k = path.size(); k-- > 0;) {
+      if (stop && stop()) return added;
+      double old = 0, value = 0;
+      gamma.argmax(path[k], &old);
+      AlphaVector alpha = backup(context, gamma, path[k], &value);
+      if (!(value > old + 1e-12 * std::max(1.0, std::abs(old)))) continue;
+      gamma.append(alpha.values);
+      vectors.push_back(std::move(alpha));
+      ++added;
+    }
+  }
+  return added;
 }
 
 std::optional<SolveStatus> TerminationWatch::reason(int64_t iterations) const {

@@ -102,8 +102,11 @@ class AlphaMatrix {
   explicit AlphaMatrix(const std::vector<AlphaVector>& vectors) { assign(vectors); }
   /// Replaces the contents with `vectors`, reusing storage.
   void assign(const std::vector<AlphaVector>& vectors);
+  /// Adds one vector after the others (amortised O(|S|): the storage grows
+  /// by doubling); throws ModelError when its size differs from the others'.
+  void append(const Vector& alpha);
   /// Number of vectors.
-  size_t size() const { return static_cast<size_t>(values_.cols()); }
+  size_t size() const { return count_; }
   /// True when there are no vectors.
   bool empty() const { return size() == 0; }
   /// Index of the vector maximal at b (lowest index on ties), its value in
@@ -111,11 +114,13 @@ class AlphaMatrix {
   size_t argmax(const SparseBelief& b, double* value = nullptr) const;
   /// Vector j's value in state s.
   double at(int s, size_t j) const { return values_(s, static_cast<Eigen::Index>(j)); }
-  /// The packed values: row s, column j = alpha_j(s).
-  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& values() const { return values_; }
+  using Storage = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  /// The packed values: row s, column j = alpha_j(s) (|S| x size()).
+  Eigen::Block<const Storage> values() const { return values_.leftCols(static_cast<Eigen::Index>(count_)); }
 
  private:
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> values_;
+  Storage values_;   // |S| x capacity; the first count_ columns are in use
+  size_t count_ = 0;
 };
 
 /// Index of the vector of `gamma` maximal at b (lowest index on ties); throws
@@ -221,6 +226,21 @@ class BeliefSet {
 std::vector<SparseBelief> greedyTrajectoryBeliefs(const BackupContext& context, const AlphaMatrix& gamma,
                                                   const std::vector<AlphaVector>& vectors, const SparseBelief& b0,
                                                   int trajectories, int depth, Rng& rng);
+
+/// Runs of the greedy policy of `vectors` (packed in `gamma`) from b0, each
+/// of at most `depth` steps with states and observations sampled from the
+/// model, whose beliefs are then backed up from the last one back to b0, each
+/// against the vectors as they stand (so a belief's backup already sees the
+/// vector just found at its successor). A backed-up vector joins `vectors`
+/// (and `gamma`) only when it raises the value at its belief, so no value
+/// anywhere decreases. Runs are sequential (each starts from the vectors the
+/// previous one left) and draw only from `rng`. `stop` is checked before each
+/// backup. Returns the number of vectors added; the beliefs visited (b0
+/// excluded, in visiting order) are appended to `visited` when given.
+size_t backUpGreedyTrajectories(const BackupContext& context, std::vector<AlphaVector>& vectors, AlphaMatrix& gamma,
+                                const SparseBelief& b0, int trajectories, int depth, Rng& rng,
+                                std::vector<SparseBelief>* visited = nullptr,
+                                const std::function<bool()>& stop = {});
 
 /// Watches a pomdp::Termination: time, iterations and the cancel flag.
 class TerminationWatch {
