@@ -49,6 +49,16 @@ world::WorldModel smallHouse() {
   return w;
 }
 
+/// The small house with the task "carry the cup next to the box" (reward 10).
+world::WorldModel taskHouse() {
+  auto w = smallHouse();
+  w.objective.kind = world::Objective::Kind::Task;
+  w.objective.carried = 0;  // cup
+  w.objective.target = 1;   // box
+  w.objective.taskReward = 10;
+  return w;
+}
+
 std::shared_ptr<InferenceBackend> exact() { return loadInferenceBackend("exact"); }
 
 }  // namespace
@@ -140,11 +150,7 @@ TEST(Compiler, PartitionModelHasThePaperStructure) {
 }
 
 TEST(Compiler, TaskModelDeliversOnlyWhereTheTargetIs) {
-  auto w = smallHouse();
-  w.objective.kind = world::Objective::Kind::Task;
-  w.objective.carried = 0;  // cup
-  w.objective.target = 1;   // box
-  w.objective.taskReward = 10;
+  auto w = taskHouse();
   compile::Compiler c(w, exact());
   world::Partition kitchen{"kitchen", {0, 1}, {}};
   auto p = c.compilePartition(kitchen);
@@ -199,11 +205,7 @@ TEST(Compiler, StopValueIsTheDiscountedBestCommitOfDoingNothing) {
 }
 
 TEST(Compiler, HeldObjectEntersAPartitionWithTheRobot) {
-  auto w = smallHouse();
-  w.objective.kind = world::Objective::Kind::Task;
-  w.objective.carried = 0;  // cup
-  w.objective.target = 1;   // box
-  w.objective.taskReward = 10;
+  auto w = taskHouse();
   compile::Compiler c(w, exact());
   world::Partition kitchen{"kitchen", {0, 1}, {}};
   auto p = c.compilePartition(kitchen);
