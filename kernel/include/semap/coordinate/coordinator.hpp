@@ -7,8 +7,12 @@
 /// One macro step:
 ///   1. decay the global belief for the steps elapsed since the last decay (Eq. 10);
 ///   2. project it onto every partition with the robot at the partition's
-///      entry waypoint (Eq. 9) and evaluate V_n(b^n) = policy_n.value(b^n);
-///   3. select n* = argmin_n V_n (information gain) or argmax_n V_n (task);
+///      entry waypoint (Eq. 9) and evaluate V_n(b^n) = max(policy_n.value(b^n),
+///      stopValue(b^n)): the alpha vectors floored by the value of ending
+///      the episode at once (CompiledPartition::stopValue);
+///   3. select n* = argmin_n V_n (information gain) or argmax_n V_n (task),
+///      passing over partitions whose last episode stopped at once while
+///      another partition has not (until an episode acts again);
 ///   4. if the robot is outside n*, drive it to n*'s entry waypoint (one step);
 ///   5. run n*'s policy: domain action from the alpha vectors, IR commits
 ///      greedily per factor (pomdp::bestInformationReward), the local belief
