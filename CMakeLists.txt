@@ -38,6 +38,10 @@ endif()
 if(SEMAP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12 under ASan reports maybe-uninitialized inside libstdc++'s <regex>
+  # and <functional> (a known false positive of the sanitizer's
+  # instrumentation); the ordinary build keeps the warning
+  target_compile_options(semap_warnings INTERFACE -Wno-maybe-uninitialized)
 endif()
 
 # ---- dependencies (all Debian packages, see scripts/bootstrap) --------------
