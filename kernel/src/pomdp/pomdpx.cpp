@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <memory>
@@ -59,6 +60,43 @@ std::string dashes(size_t n) {
   return s;
 }
 
+/// One CondProb per variable lists the same parents for every action: the
+/// union of the per-action tables' parents, in factor order, and each
+/// action's table expanded over them (a table may use a subset of them, in
+/// any order). `tableOf(a)` is action a's table of the variable, whose
+/// values number `n`.
+std::vector<std::pair<std::string, std::vector<double>>> entriesOverSharedParents(
+    const FactoredModel& m, const std::function<const ConditionalTable&(size_t)>& tableOf, size_t n,
+    std::vector<int>& parents) {
+  parents.clear();
+  for (size_t a = 0; a < m.actionNames.size(); ++a)
+    for (int p : tableOf(a).parents)
+      if (std::find(parents.begin(), parents.end(), p) == parents.end()) parents.push_back(p);
+  std::sort(parents.begin(), parents.end());
+  std::vector<std::pair<std::string, std::vector<double>>> entries;
+  for (size_t a = 0; a < m.actionNames.size(); ++a) {
+    const ConditionalTable& t = tableOf(a);
+    size_t rows = 1;
+    for (int p : parents) rows *= static_cast<size_t>(m.stateFactors[p].size());
+    std::vector<double> table(rows * n);
+    std::vector<int> vals(m.stateFactors.size(), 0);
+    for (size_t r = 0; r < rows; ++r) {
+      size_t idx = r;
+      for (size_t i = parents.size(); i-- > 0;) {
+        const size_t sz = static_cast<size_t>(m.stateFactors[parents[i]].size());
+        vals[parents[i]] = static_cast<int>(idx % sz);
+        idx /= sz;
+      }
+      size_t row = 0;
+      for (int p : t.parents) row = row * static_cast<size_t>(m.stateFactors[p].size()) + static_cast<size_t>(vals[p]);
+      std::copy_n(t.probabilities.begin() + static_cast<std::ptrdiff_t>(row * n), n,
+                  table.begin() + static_cast<std::ptrdiff_t>(r * n));
+    }
+    entries.emplace_back(token(m.actionNames[a]) + " " + dashes(parents.size() + 1), std::move(table));
+  }
+  return entries;
+}
+
 }  // namespace
 
 void writePomdpx(const FactoredModel& m, std::ostream& out) {
@@ -92,68 +130,22 @@ void writePomdpx(const FactoredModel& m, std::ostream& out) {
   }
   out << "</InitialStateBelief>\n<StateTransitionFunction>\n";
   for (size_t f = 0; f < m.stateFactors.size(); ++f) {
-    // parents must be the same for every action in one CondProb: use the union, in factor order
     std::vector<int> parents;
-    for (size_t a = 0; a < m.actionNames.size(); ++a)
-      for (int p : m.transitions[a][f].parents)
-        if (std::find(parents.begin(), parents.end(), p) == parents.end()) parents.push_back(p);
-    std::sort(parents.begin(), parents.end());
+    const auto entries = entriesOverSharedParents(
+        m, [&](size_t a) -> const ConditionalTable& { return m.transitions[a][f]; },
+        static_cast<size_t>(m.stateFactors[f].size()), parents);
     std::vector<std::string> names{actionVar};
     for (int p : parents) names.push_back(prev(p));
-    std::vector<std::pair<std::string, std::vector<double>>> entries;
-    for (size_t a = 0; a < m.actionNames.size(); ++a) {
-      const ConditionalTable& t = m.transitions[a][f];
-      // expand t over `parents` (it may use a subset, in any order)
-      size_t rows = 1;
-      for (int p : parents) rows *= static_cast<size_t>(m.stateFactors[p].size());
-      const size_t n = static_cast<size_t>(m.stateFactors[f].size());
-      std::vector<double> table(rows * n);
-      std::vector<int> vals(m.stateFactors.size(), 0);
-      for (size_t r = 0; r < rows; ++r) {
-        size_t idx = r;
-        for (size_t i = parents.size(); i-- > 0;) {
-          const size_t sz = static_cast<size_t>(m.stateFactors[parents[i]].size());
-          vals[parents[i]] = static_cast<int>(idx % sz);
-          idx /= sz;
-        }
-        size_t row = 0;
-        for (int p : t.parents) row = row * static_cast<size_t>(m.stateFactors[p].size()) + static_cast<size_t>(vals[p]);
-        std::copy_n(t.probabilities.begin() + static_cast<std::ptrdiff_t>(row * n), n, table.begin() + static_cast<std::ptrdiff_t>(r * n));
-      }
-      entries.emplace_back(token(m.actionNames[a]) + " " + dashes(parents.size() + 1), std::move(table));
-    }
     writeTable(out, curr(static_cast<int>(f)), names, entries, true);
   }
   out << "</StateTransitionFunction>\n<ObsFunction>\n";
   for (size_t k = 0; k < m.observationFactors.size(); ++k) {
     std::vector<int> parents;
-    for (size_t a = 0; a < m.actionNames.size(); ++a)
-      for (int p : m.observations[a][k].parents)
-        if (std::find(parents.begin(), parents.end(), p) == parents.end()) parents.push_back(p);
-    std::sort(parents.begin(), parents.end());
+    const auto entries = entriesOverSharedParents(
+        m, [&](size_t a) -> const ConditionalTable& { return m.observations[a][k]; },
+        static_cast<size_t>(m.observationFactors[k].size()), parents);
     std::vector<std::string> names{actionVar};
     for (int p : parents) names.push_back(curr(p));
-    std::vector<std::pair<std::string, std::vector<double>>> entries;
-    for (size_t a = 0; a < m.actionNames.size(); ++a) {
-      const ConditionalTable& t = m.observations[a][k];
-      size_t rows = 1;
-      for (int p : parents) rows *= static_cast<size_t>(m.stateFactors[p].size());
-      const size_t n = static_cast<size_t>(m.observationFactors[k].size());
-      std::vector<double> table(rows * n);
-      std::vector<int> vals(m.stateFactors.size(), 0);
-      for (size_t r = 0; r < rows; ++r) {
-        size_t idx = r;
-        for (size_t i = parents.size(); i-- > 0;) {
-          const size_t sz = static_cast<size_t>(m.stateFactors[parents[i]].size());
-          vals[parents[i]] = static_cast<int>(idx % sz);
-          idx /= sz;
-        }
-        size_t row = 0;
-        for (int p : t.parents) row = row * static_cast<size_t>(m.stateFactors[p].size()) + static_cast<size_t>(vals[p]);
-        std::copy_n(t.probabilities.begin() + static_cast<std::ptrdiff_t>(row * n), n, table.begin() + static_cast<std::ptrdiff_t>(r * n));
-      }
-      entries.emplace_back(token(m.actionNames[a]) + " " + dashes(parents.size() + 1), std::move(table));
-    }
     writeTable(out, token(m.observationFactors[k].name), names, entries, true);
   }
   out << "</ObsFunction>\n<RewardFunction>\n";
