@@ -35,6 +35,13 @@ std::string SourceBuffer::line(int line) const {
   return text_.substr(begin, end - begin);
 }
 
+SourceLocation SourceBuffer::locationOf(size_t offset) const {
+  const size_t clamped = std::min(offset, text_.size());
+  const auto after = std::upper_bound(lineStarts_.begin(), lineStarts_.end(), clamped);
+  const size_t lineStart = *(after - 1);
+  return {name_, static_cast<int>(after - lineStarts_.begin()), static_cast<int>(offset - lineStart) + 1, 1};
+}
+
 void DiagnosticSink::report(Diagnostic d) {
   if (d.severity == Severity::Error) ++errorCount_;
   diagnostics_.push_back(std::move(d));

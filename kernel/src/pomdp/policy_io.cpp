@@ -123,16 +123,7 @@ class PolicyParser {
   }
 
  private:
-  SourceLocation loc(size_t offset) const {
-    int line = 1;
-    size_t lineStart = 0;
-    for (size_t i = 0; i < offset && i < text_.size(); ++i)
-      if (text_[i] == '\n') {
-        ++line;
-        lineStart = i + 1;
-      }
-    return {src_->name(), line, static_cast<int>(offset - lineStart) + 1, 1};
-  }
+  SourceLocation loc(size_t offset) const { return src_->locationOf(offset); }
 
   [[noreturn]] void fail(size_t offset, const std::string& message) {
     sink_.error(loc(offset), message);

@@ -34,6 +34,8 @@ class SourceBuffer {
   const std::string& text() const noexcept { return text_; }
   /// The text of line `line` (1-based) without its newline; empty if out of range.
   std::string line(int line) const;
+  /// The line and column (1-based) of byte `offset` (clamped to the text's end for the line).
+  SourceLocation locationOf(size_t offset) const;
 
  private:
   std::string name_;
