@@ -111,6 +111,34 @@ TEST(Compiler, PosteriorIsBayesWithTheSensorLaw) {
   for (int q = 0; q < 3; ++q) EXPECT_NEAR(post.perObject[1][q], 1.0 / 3.0, 1e-12);
 }
 
+TEST(Compiler, PosteriorConditionsOnLocationFactsFromActions) {
+  auto w = smallHouse();
+  compile::Compiler c(w, exact());
+  auto prior = compile::GlobalBelief::initial(w);
+  prior.perObject[0] = {0.5, 0.3, 0.2};
+  using Kind = compile::Observation::Kind;
+  // seen from the table, and a place beside it at the cabinet failed: not there
+  std::vector<compile::Observation> obs{{0, 0, true, Kind::Camera}, {1, 0, false, Kind::Location}};
+  auto post = c.posterior(prior, obs);
+  std::vector<double> expected(3);
+  double total = 0;
+  for (int q = 0; q < 3; ++q) {
+    const double p1 = w.sensor.probabilityYes(w.travelDistance(0, q), w.objects[0].volumeLitres);
+    expected[q] = q == 1 ? 0.0 : prior.perObject[0][q] * p1;
+    total += expected[q];
+  }
+  for (int q = 0; q < 3; ++q) EXPECT_NEAR(post.perObject[0][q], expected[q] / total, 1e-9) << q;
+  // a grasp that succeeded at the table: there for certain, whatever the camera said
+  auto there = c.posterior(prior, {{1, 0, false, Kind::Camera}, {0, 0, true, Kind::Location}});
+  EXPECT_NEAR(there.perObject[0][0], 1.0, 1e-12);
+  EXPECT_NEAR(there.perObject[0][1] + there.perObject[0][2], 0.0, 1e-12);
+  for (int q = 0; q < 3; ++q) EXPECT_NEAR(there.perObject[1][q], 1.0 / 3.0, 1e-12) << "the other object is untouched";
+  // contradictory facts: P(e) = 0
+  EXPECT_THROW(c.posterior(prior, {{0, 0, true, Kind::Location}, {0, 0, false, Kind::Location}}), ModelError);
+  const std::string text = c.problogProgram(prior, obs);
+  EXPECT_NE(text.find("evidence(at(cup,cabinet),false)."), std::string::npos) << text;
+}
+
 TEST(Compiler, PartitionModelHasThePaperStructure) {
   auto w = smallHouse();
   compile::Compiler c(w, exact());

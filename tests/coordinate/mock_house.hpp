@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "semap/compile/compiler.hpp"
+#include "semap/core/error.hpp"
 #include "semap/coordinate/coordinator.hpp"
 #include "semap/pomdp/backup.hpp"
 #include "semap/pomdp/belief.hpp"
@@ -203,10 +204,16 @@ inline compile::GlobalBelief posterior(const world::WorldModel& w, const compile
     auto& p = b.perObject[ob.object];
     double z = 0;
     for (size_t j = 0; j < p.size(); ++j) {
-      const double y = pYes(w.objects[ob.object].placements[j], ob.robotPlacement);
-      p[j] *= ob.seen ? y : 1 - y;
+      const int q = w.objects[ob.object].placements[j];
+      if (ob.kind == compile::Observation::Kind::Location) {
+        p[j] *= (q == ob.robotPlacement) == ob.seen ? 1.0 : 0.0;  // a certain fact
+      } else {
+        const double y = pYes(q, ob.robotPlacement);
+        p[j] *= ob.seen ? y : 1 - y;
+      }
       z += p[j];
     }
+    if (!(z > 0)) throw ModelError("mock posterior: impossible evidence");
     for (double& v : p) v /= z;
   }
   return b;

@@ -77,12 +77,30 @@ TEST(UpdateBelief, BayesRuleAndImpossibleObservation) {
 
 TEST(Coordinator, SelectsArgminForInformationGainAndArgmaxForATask) {
   auto& r = shared();
+  // A's policy valued at 5 everywhere: above the value of stopping, so the
+  // two partitions' decision values differ
+  auto parts = r.parts;
+  pomdp::AlphaVector five;
+  five.action = parts[0].compiled.doNothingAction();
+  five.values = pomdp::Vector::Constant(parts[0].compiled.model.numStates(), 5.0);
+  parts[0].policy.vectors = {five};
   sim::Simulator simulator(r.world, *r.world.scenario, Seeder(7));
-  coordinate::Coordinator loop(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Lift));
+  coordinate::Coordinator loop(r.world, parts, simulator, settings(coordinate::GlobalUpdate::Lift));
   const auto d = loop.decide();
   ASSERT_EQ(d.values.size(), 2u);
-  const int argmin = d.values[0] <= d.values[1] ? 0 : 1;
+  ASSERT_NE(d.values[0], d.values[1]) << "equal values would make both branches pick the first";
+  const int argmin = d.values[0] < d.values[1] ? 0 : 1;
   EXPECT_EQ(d.selected, argmin);
+  // the task branch of Algorithm 1 on the same beliefs and policies
+  auto task = settings(coordinate::GlobalUpdate::Lift);
+  task.task = true;
+  task.carried = 0;
+  task.target = 1;
+  sim::Simulator again(r.world, *r.world.scenario, Seeder(7));
+  coordinate::Coordinator taskLoop(r.world, parts, again, task);
+  const auto t = taskLoop.decide();
+  ASSERT_EQ(t.values, d.values);
+  EXPECT_EQ(t.selected, 1 - argmin);
 }
 
 TEST(Coordinator, APartitionWhosePolicyStopsAtOnceIsPassedOverUntilSomethingIsSeen) {

@@ -290,7 +290,13 @@ TEST(WorldSensor, NoisyOrLawAndErrorFactor) {
   EXPECT_GT(s.probabilityYes(0.0, 2.0), s.probabilityYes(2.0, 2.0));  // falls with distance
   EXPECT_GT(s.probabilityYes(1.0, 2.0), s.probabilityYes(1.0, 0.2));  // rises with volume
   EXPECT_DOUBLE_EQ(s.probabilityYes(3.5, 2.0), 0.1);                 // out of range: false positives only
-  EXPECT_NEAR(s.probabilityYes(1.0, 2.0, 2.0), 1 - 2 * (1 - det) * 0.9, 1e-12);
+  // E = 2: the detector misses twice as often (saturating at 1: it never
+  // fires), false positives come twice as often
+  const double det0 = s.detection(0.0, 2.0);
+  ASSERT_LT(2 * (1 - det0), 1.0);
+  EXPECT_NEAR(s.probabilityYes(0.0, 2.0, 2.0), 1 - 2 * (1 - det0) * (1 - 0.2), 1e-12);
+  ASSERT_GT(2 * (1 - det), 1.0);
+  EXPECT_NEAR(s.probabilityYes(1.0, 2.0, 2.0), 0.2, 1e-12) << "never below the false-positive rate";
   EXPECT_DOUBLE_EQ(s.probabilityYesAbsent(2.0), 0.2);
   EXPECT_DOUBLE_EQ(s.probabilityYesAbsent(20.0), 1.0);
 }

@@ -29,16 +29,6 @@ int shell(const std::string& command) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
 }
 
-bool runAvailable() {
-  static const bool ok = shell("'" + kCli + "' run --help >/dev/null 2>&1") == 0;
-  return ok;
-}
-
-#define REQUIRE_PIPELINE()                                                                 \
-  do {                                                                                     \
-    if (!runAvailable()) GTEST_SKIP() << "`semap run` is not available in this build";     \
-  } while (0)
-
 using Table = std::vector<std::map<std::string, std::string>>;
 
 Table readCsv(const std::string& path) {
@@ -83,7 +73,6 @@ std::map<std::string, std::vector<double>> hellingerByObject(const Table& steps)
 }
 
 TEST(Experiments, StaticHellingerStartsAt080AndFallsAndTheDiningRoomIsLeastVisited) {
-  REQUIRE_PIPELINE();
   const auto out = outDir("static");
   ASSERT_EQ(semapRun("'" + kExamples + "static.world' --out '" + out + "'", "--set run.steps=150"), 0);
   const auto steps = readCsv(out + "/steps.csv");
@@ -108,7 +97,6 @@ TEST(Experiments, StaticHellingerStartsAt080AndFallsAndTheDiningRoomIsLeastVisit
 }
 
 TEST(Experiments, DynamicPeaksAfterEachChangeThenRecovers) {
-  REQUIRE_PIPELINE();
   const auto out = outDir("dynamic");
   ASSERT_EQ(semapRun("'" + kExamples + "dynamic.world' --out '" + out + "'"), 0);
   const auto steps = readCsv(out + "/steps.csv");
@@ -140,7 +128,6 @@ TEST(Experiments, DynamicPeaksAfterEachChangeThenRecovers) {
 }
 
 TEST(Experiments, RobustnessWithTwiceTheErrorsStaysClose) {
-  REQUIRE_PIPELINE();
   const auto out = outDir("robustness");
   ASSERT_EQ(semapRun("'" + kExamples + "robustness.world' --scenario fig4f --sweep-error 1,2 --seeds 2 --out '" + out + "'",
                      "--set run.steps=120"),
@@ -153,8 +140,31 @@ TEST(Experiments, RobustnessWithTwiceTheErrorsStaysClose) {
   EXPECT_LT(e2 - e1, 0.15) << "E = 1: " << e1 << ", E = 2: " << e2;
 }
 
+TEST(Experiments, TheProgramUpdateKeepsWhatAFailedPlaceReveals) {
+  // fig4h: the robot holds the can and tries a place at the kitchen cabinet,
+  // where the pringles are not. The local belief conditions on that outcome;
+  // the program's update must too (it used the camera's answers only), so
+  // both updates give the same beliefs at every step.
+  std::map<std::string, Table> runs;
+  for (const char* update : {"program", "lift"}) {
+    const auto out = outDir(std::string("carry-update-") + update);
+    ASSERT_EQ(semapRun("'" + kExamples + "carry.world' --scenario fig4h --update " + update + " --out '" + out + "'"), 0);
+    runs[update] = readCsv(out + "/steps.csv");
+  }
+  const Table& program = runs["program"];
+  const Table& lift = runs["lift"];
+  ASSERT_EQ(program.size(), lift.size());
+  bool failedPlace = false;
+  for (size_t k = 0; k < program.size(); ++k) {
+    ASSERT_EQ(program[k].at("action"), lift[k].at("action")) << "row " << k;
+    EXPECT_NEAR(std::stod(program[k].at("belief_true")), std::stod(lift[k].at("belief_true")), 1e-6)
+        << "step " << program[k].at("step") << " " << program[k].at("object");
+    failedPlace |= program[k].at("action").rfind("place_", 0) == 0 && program[k].at("holding") == "1";
+  }
+  EXPECT_TRUE(failedPlace) << "the scenario no longer tries a place where the target is not";
+}
+
 TEST(Experiments, CarryTaskCompletesInBothConfigurations) {
-  REQUIRE_PIPELINE();
   for (const char* scenario : {"fig4g", "fig4h"}) {
     const auto out = outDir(std::string("carry-") + scenario);
     ASSERT_EQ(semapRun("'" + kExamples + "carry.world' --scenario " + scenario + " --out '" + out + "'"), 0);
@@ -165,7 +175,6 @@ TEST(Experiments, CarryTaskCompletesInBothConfigurations) {
 }
 
 TEST(Experiments, ResumingAnInterruptedRunGivesTheSameTrace) {
-  REQUIRE_PIPELINE();
   const auto whole = outDir("resume-whole");
   const auto part = outDir("resume-part");
   const std::string world = "'" + kExamples + "static.world'";
@@ -186,7 +195,6 @@ TEST(Experiments, ResumingAnInterruptedRunGivesTheSameTrace) {
 }  // namespace
 
 TEST(Experiments, APolicyNoBetterThanStoppingIsWarnedAbout) {
-  REQUIRE_PIPELINE();
   auto runLog = [](const std::string& name, const std::string& globals) {
     const std::string out = outDir(name);
     const std::string log = out + ".log";
@@ -209,7 +217,6 @@ TEST(Experiments, APolicyNoBetterThanStoppingIsWarnedAbout) {
 }
 
 TEST(Experiments, AnOutputFolderThatCannotBeMadeIsAnErrorBeforeAnySolve) {
-  REQUIRE_PIPELINE();
   const std::string blocker = outDir("blocker");
   std::ofstream(blocker) << "a file where the output folder should go\n";
   const std::string log = blocker + ".log";
@@ -225,7 +232,6 @@ TEST(Experiments, AnOutputFolderThatCannotBeMadeIsAnErrorBeforeAnySolve) {
 }
 
 TEST(Experiments, ResumingFromAFolderIsAnError) {
-  REQUIRE_PIPELINE();
   const std::string folder = outDir("resume-folder");
   std::filesystem::create_directories(folder);
   const std::string log = folder + ".log";

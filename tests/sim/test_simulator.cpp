@@ -82,8 +82,32 @@ TEST(Simulator, CameraFrequencyMatchesTheTrueSensorAndEScalesErrors) {
   worse.sensorErrorFactor = 2;
   sim::Simulator noisy(w, worse, Seeder(2));
   noisy.moveRobot(w.findPlacement("coffee_table"));
-  EXPECT_NEAR(1 - noisy.trueDetectionProbability(2), std::min(1.0, 2 * (1 - p)), 1e-12) << "false negatives x E";
+  const double miss = 1 - w.sensor.detection(0, w.objects[2].volumeLitres);
+  EXPECT_NEAR(1 - noisy.trueDetectionProbability(2), std::min(1.0, 2 * miss) * (1 - std::min(1.0, 2 * fp)), 1e-12)
+      << "the detector misses twice as often, false positives come twice as often";
   EXPECT_NEAR(noisy.trueDetectionProbability(1), std::min(1.0, 2 * fp), 1e-12) << "false positives x E";
+}
+
+TEST(Simulator, AWorseSensorNeverSeesAnObjectInRangeLessOftenThanNoObject) {
+  // Scaling the combined 1 - p(yes) by E gave p(yes) = 0 for a mug at the
+  // neighbouring placement (2.1 m) once E >= 1.3, below the false-positive
+  // rate E * fp of an empty view.
+  const auto w = sim::paperApartment();
+  for (double e : {1.0, 1.25, 1.5, 2.0, 3.0, 10.0}) {
+    const double absent = w.sensor.probabilityYesAbsent(e);
+    EXPECT_NEAR(absent, std::min(1.0, e * w.sensor.falsePositive), 1e-15);
+    double previous = 1.0;
+    for (double d = 0; d <= w.sensor.range; d += 0.1) {
+      const double yes = w.sensor.probabilityYes(d, 0.35, e);
+      EXPECT_GE(yes, absent - 1e-15) << "E=" << e << " d=" << d;
+      EXPECT_LE(yes, previous + 1e-15) << "farther must not be likelier, E=" << e << " d=" << d;
+      previous = yes;
+    }
+  }
+  // A miss rate above 1/E saturates: the detector never fires, false positives remain.
+  const double d = 2.1;
+  ASSERT_GT(1 - w.sensor.detection(d, 0.35), 1 / 1.5);
+  EXPECT_NEAR(w.sensor.probabilityYes(d, 0.35, 1.5), w.sensor.probabilityYesAbsent(1.5), 1e-15);
 }
 
 TEST(Simulator, GraspAndPlaceCarryTheObject) {

@@ -109,12 +109,17 @@ void writeBelief(std::ostream& out, const world::WorldModel& w, const GlobalBeli
 
 void writeObservations(std::ostream& out, const world::WorldModel& w, const std::vector<Observation>& observations) {
   if (observations.empty()) return;
-  out << "\n% ---- observations: one perception event each ----\n";
+  out << "\n% ---- observations: a perception event per camera answer, location facts from actions ----\n";
   for (size_t t = 0; t < observations.size(); ++t) {
     const auto& ob = observations[t];
+    const char* value = ob.seen ? "true" : "false";
+    if (ob.kind == Observation::Kind::Location) {
+      out << "evidence(" << atAtom(w, ob.object, ob.robotPlacement) << "," << value << ").\n";
+      continue;
+    }
     out << "perception(" << t + 1 << "," << atom(w.placements[ob.robotPlacement].name) << ").\n";
-    out << "evidence(" << detectedAtom(w, ob.object, ob.robotPlacement, static_cast<int>(t + 1)) << ","
-        << (ob.seen ? "true" : "false") << ").\n";
+    out << "evidence(" << detectedAtom(w, ob.object, ob.robotPlacement, static_cast<int>(t + 1)) << "," << value
+        << ").\n";
   }
 }
 

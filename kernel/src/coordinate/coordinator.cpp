@@ -58,6 +58,39 @@ bool conditionOnKnown(const compile::CompiledPartition& c, pomdp::Vector& b, int
   return true;
 }
 
+/// The episode's evidence with the location facts that a later one
+/// contradicts left out. Within an episode the program's objects stand still,
+/// but a person may move one: a failed grasp at P followed by a successful
+/// one, or a success at P then at Q. The latest fact about an object wins;
+/// camera answers are kept as they are.
+std::vector<compile::Observation> consistentEvidence(const std::vector<compile::Observation>& observations) {
+  using Kind = compile::Observation::Kind;
+  struct Known {
+    int at = -1;              ///< a placement the object is known to be at
+    std::vector<int> notAt;   ///< placements it is known not to be at
+  };
+  std::vector<Known> known;
+  std::vector<bool> keep(observations.size(), true);
+  for (size_t i = observations.size(); i-- > 0;) {
+    const auto& ob = observations[i];
+    if (ob.kind != Kind::Location) continue;
+    if (ob.object >= static_cast<int>(known.size())) known.resize(static_cast<size_t>(ob.object) + 1);
+    Known& k = known[static_cast<size_t>(ob.object)];
+    const bool excluded = std::find(k.notAt.begin(), k.notAt.end(), ob.robotPlacement) != k.notAt.end();
+    if (ob.seen) {
+      keep[i] = k.at < 0 && !excluded;  // a later fact places it elsewhere, or says it is not here
+      if (keep[i]) k.at = ob.robotPlacement;
+    } else {
+      keep[i] = k.at < 0 && !excluded;  // implied (known elsewhere), contradicted, or said already
+      if (keep[i]) k.notAt.push_back(ob.robotPlacement);
+    }
+  }
+  std::vector<compile::Observation> out;
+  for (size_t i = 0; i < observations.size(); ++i)
+    if (keep[i]) out.push_back(observations[i]);
+  return out;
+}
+
 std::string actionName(const compile::CompiledPartition& c, int a) {
   if (a < static_cast<int>(c.actions.size()) && !c.actions[a].name.empty()) return c.actions[a].name;
   if (a < static_cast<int>(c.model.actionNames.size())) return c.model.actionNames[a];
@@ -236,16 +269,33 @@ void Coordinator::runEpisode(int n) {
       break;
     }
     bool graspedCarried = false;
+    // A grasp with an empty hand, or a place beside the target while holding,
+    // succeeds exactly where the object is: its outcome is a location fact,
+    // for the program update as it is for the local belief (conditionOnKnown).
+    auto learnLocation = [&](int object, bool there) {
+      const auto& domain = world_.objects.at(static_cast<size_t>(object)).placements;
+      const int here = simulator_.robotPlacement();
+      if (std::find(domain.begin(), domain.end(), here) == domain.end()) return;  // not a place it can be
+      observations.push_back({here, object, there, compile::Observation::Kind::Location});
+    };
     switch (action.kind) {
       case compile::DomainAction::Kind::Move:
         simulator_.moveRobot(c.waypoints.at(static_cast<size_t>(action.waypoint)));
         break;
-      case compile::DomainAction::Kind::Grasp:
-        graspedCarried = simulator_.grasp(action.object) && action.object == settings_.carried;
+      case compile::DomainAction::Kind::Grasp: {
+        const bool emptyHanded = simulator_.held() < 0;
+        const bool grasped = simulator_.grasp(action.object);
+        if (emptyHanded && action.object >= 0) learnLocation(action.object, grasped);
+        graspedCarried = grasped && action.object == settings_.carried;
         break;
-      case compile::DomainAction::Kind::Place:
-        simulator_.place(settings_.task ? settings_.target : -1);
+      }
+      case compile::DomainAction::Kind::Place: {
+        const int target = settings_.task ? settings_.target : -1;
+        const bool wasHolding = simulator_.held() >= 0;
+        const bool placed = simulator_.place(target);
+        if (wasHolding && target >= 0) learnLocation(target, placed);
         break;
+      }
       default:
         break;
     }
@@ -308,7 +358,24 @@ void Coordinator::runEpisode(int n) {
 
   // Fold the episode into the global belief.
   if (settings_.update == GlobalUpdate::Program) {
-    belief_ = observations.empty() ? episodeStart : posterior_(episodeStart, observations);
+    const std::vector<compile::Observation> evidence = consistentEvidence(observations);
+    if (evidence.empty()) {
+      belief_ = episodeStart;
+    } else {
+      try {
+        belief_ = posterior_(episodeStart, evidence);
+      } catch (const ModelError& e) {
+        // Certain facts the episode-start belief rules out (an object moved
+        // to where it had no probability): keep the camera's answers only.
+        std::vector<compile::Observation> camera;
+        for (const auto& ob : evidence)
+          if (ob.kind == compile::Observation::Kind::Camera) camera.push_back(ob);
+        if (camera.size() == evidence.size()) throw;
+        log::warn("partition '{}': the program cannot explain the grasp/place outcomes ({}); using the camera only",
+                  c.partition.name, e.what());
+        belief_ = camera.empty() ? episodeStart : posterior_(episodeStart, camera);
+      }
+    }
   } else {
     belief_ = episodeStart;
     liftLocal(n, b, belief_);

@@ -1,10 +1,4 @@
 // The experiments end to end (see experiment.hpp).
-//
-// Transitional: the experiments need the world compiler
-// (kernel/src/compile/compiler.cpp, Compiler and makePartitions). Until that
-// file is in the tree this file compiles the fallback at its end, whose entry
-// points throw and experimentsAvailable() says false, so the kernel links and
-// `semap run` stays unregistered. Remove the guard once the compiler is in.
 
 #include "semap/coordinate/experiment.hpp"
 
@@ -516,10 +510,14 @@ std::vector<SweepPoint> runSweep(const std::string& worldPath, const ExperimentO
       n << "E = " << e;
       curveNames.push_back(n.str());
     }
-    drawPlots(out, {{"robustness_mean", "Fig. 4e: mean Hellinger distance over the run vs. the true error factor E (" +
+    // The paper's Figs. 4e and 4f are two object configurations, each swept
+    // over E; the scenario names which one this is (fig4e, fig4f).
+    const std::string& sc = prepared.world.scenario->name;
+    const std::string figure = sc.size() > 3 && sc.compare(0, 3, "fig") == 0 ? "Fig. " + sc.substr(3) + ", " : "";
+    drawPlots(out, {{"robustness_mean", figure + "scenario " + sc + ": mean Hellinger distance over the run vs. the true error factor E (" +
                                             std::to_string(seeds) + " seeds, mean +- sd)",
                      "E", "mean Hellinger distance", "sweep_summary.dat", {"mean Hellinger"}, true, true, 0, 1},
-                    {"robustness_curves", "Fig. 4f: Hellinger distance (mean over objects and seeds) per E", "step",
+                    {"robustness_curves", figure + "scenario " + sc + ": Hellinger distance (mean over objects and seeds) per E", "step",
                      "Hellinger distance", "sweep_curves.dat", curveNames, false, false, 0, 1}});
   }
   if (!options.quiet) {

@@ -59,7 +59,7 @@ void roomPartitions(world::WorldModel& w) {
 
 /// The parameter values of examples/apartment/equipment.world, where the
 /// paper gives none (docs/dsl-reference.md, "Values chosen for the apartment"):
-/// the generated houses and the world files describe the same robot.
+/// the houses built here carry the same robot and sensor as the world files.
 void defaults(world::WorldModel& w) {
   w.robot.moveCostPerMetre = 0.05;
   w.robot.perceiveCost = 0.05;

@@ -29,10 +29,13 @@ double SensorModel::detection(double distanceMetres, double volumeLitres) const 
 
 double SensorModel::probabilityYes(double distanceMetres, double volumeLitres, double errorFactor) const {
   if (distanceMetres > range) return probabilityYesAbsent(errorFactor);
-  double fp = falsePositive;
-  double yes = 1.0 - (1.0 - detection(distanceMetres, volumeLitres)) * (1.0 - fp);
-  if (errorFactor == 1.0) return yes;
-  return clamp01(1.0 - clamp01((1.0 - yes) * errorFactor));
+  // Each cause of the noisy-or keeps its own error rate: the detector misses
+  // E times as often, and false positives come E times as often. Scaling the
+  // combined 1 - p(yes) instead would drive p(yes) to 0 wherever it is below
+  // 1 - 1/E, so an object 2 m away would be seen less often than no object.
+  const double miss = errorFactor == 1.0 ? 1.0 - detection(distanceMetres, volumeLitres)
+                                         : clamp01((1.0 - detection(distanceMetres, volumeLitres)) * errorFactor);
+  return 1.0 - miss * (1.0 - probabilityYesAbsent(errorFactor));
 }
 
 double SensorModel::probabilityYesAbsent(double errorFactor) const { return clamp01(falsePositive * errorFactor); }

@@ -38,11 +38,18 @@ struct GlobalBelief {
 /// Eq. 10: every object's distribution moves towards uniform by exp(-lambda*t).
 void decay(GlobalBelief& belief, double lambda, double elapsedSteps);
 
-/// One perception: the camera at `robotPlacement` answered yes/no for `object`.
+/// One piece of evidence for the global update. A `Camera` observation: the
+/// camera at `robotPlacement` answered yes (`seen`) or no for `object`, noisy
+/// through the sensor law. A `Location` fact: an action whose outcome depends
+/// on where `object` is (a grasp of it, a place beside it) succeeded or
+/// failed at `robotPlacement`, so the object is (`seen`) or is not there, for
+/// certain.
 struct Observation {
+  enum class Kind { Camera, Location };
   int robotPlacement = -1;
   int object = -1;
   bool seen = false;
+  Kind kind = Kind::Camera;
 };
 
 /// A domain action of a partition's POMDP.
@@ -145,7 +152,9 @@ class Compiler {
   double falsePositiveProbability(int object, int robotPlacement);
 
   /// The global posterior after `observations`, by inference on the program
-  /// with the observations as evidence (one event per observation).
+  /// with the observations as evidence (a perception event per camera
+  /// observation, evidence on the location fact per `Location` one). Evidence
+  /// the program finds impossible (P(e) = 0) is a ModelError.
   GlobalBelief posterior(const GlobalBelief& prior, const std::vector<Observation>& observations);
 
   /// The POMDP-IR of one partition (Eqs. 8–9 for the domains).

@@ -1,8 +1,9 @@
 #pragma once
-/// @file World models built in code: the paper's apartment (Table 1, Table 3)
-/// and generated houses of any number of rooms, for tests and the
-/// partitioning benchmark (the .world files of examples/ describe the same
-/// apartment in the DSL).
+/// @file World models built in code, for unit tests and the partitioning
+/// benchmark: a small apartment with the rooms, placements and objects of the
+/// paper's Tables 1 and 3, and generated houses of any number of rooms. They
+/// share the robot and sensor values of examples/apartment/equipment.world;
+/// the experiments themselves read the .world files of examples/apartment.
 
 #include <cstdint>
 
@@ -14,10 +15,12 @@ namespace semap::sim {
 /// experiments) or Table 3 (5: the carry task).
 enum class ApartmentLayout { SemanticMapping, CarryTask };
 
-/// The paper's apartment: kitchen, living room, dining room and bedroom,
-/// objects mug_gray, cocacola, pringles (every placement possible), the
-/// robot starting at the kitchen table, rooms as explicit partitions, and the
-/// parameter values docs/experiments.md states. No scenario.
+/// An apartment with the paper's rooms (kitchen, living room, dining room,
+/// bedroom), placements and objects mug_gray, cocacola, pringles (every
+/// placement possible), rooms as explicit partitions, the robot starting at
+/// the kitchen table, and equipment.world's robot and sensor. A test fixture:
+/// its coordinates, doors and volumes are simpler than examples/apartment's
+/// (which the experiments use). No scenario.
 world::WorldModel paperApartment(ApartmentLayout layout = ApartmentLayout::SemanticMapping);
 
 /// A house of `rooms` rooms in a row of a grid (4 per row), each with 1 to 3

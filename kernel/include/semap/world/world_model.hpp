@@ -90,7 +90,7 @@ struct Robot {
 /// Combined with false positives as a noisy-or (two independent causes of a
 /// "yes"): p(yes) = 1 - (1 - detection) * (1 - falsePositive) when the object
 /// is within `range`, else falsePositive. probabilityYes() is that law; the
-/// true law of a scenario scales both error rates by E (errorFactor).
+/// true law of a scenario scales both causes' error rates by E (errorFactor).
 struct SensorModel {
   double maxDetection = 0.9;
   double distanceDecay = 0.5;     ///< per metre
@@ -102,8 +102,10 @@ struct SensorModel {
   /// detection(d, volume) without false positives; 0 beyond `range`.
   double detection(double distanceMetres, double volumeLitres) const;
   /// p(yes | object at distance d) by the noisy-or above. With errorFactor E
-  /// != 1 (a scenario's true sensor), the false-positive rate and the
-  /// false-negative rate 1 - p(yes) are both multiplied by E (clamped to [0,1]).
+  /// != 1 (a scenario's true sensor), each cause's error rate is multiplied
+  /// by E (clamped to [0,1]): the detector's miss rate 1 - detection(d, v) and
+  /// the false-positive rate. So p(yes | object in range) never falls below
+  /// p(yes | no object) = E * falsePositive.
   double probabilityYes(double distanceMetres, double volumeLitres, double errorFactor = 1.0) const;
   /// p(yes | object not within range) = falsePositive (times E, clamped).
   double probabilityYesAbsent(double errorFactor = 1.0) const;
