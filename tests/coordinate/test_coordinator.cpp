@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
 
 #include "mock_house.hpp"
 #include "semap/coordinate/metrics.hpp"
@@ -261,6 +263,42 @@ TEST(Coordinator, RefusesACheckpointOfOtherPolicies) {
   { std::ofstream(path) << "{ not json"; }
   EXPECT_THROW(loop2.loadCheckpoint(path), InputError);
   EXPECT_THROW(loop2.loadCheckpoint(path + ".missing"), InputError);
+  std::filesystem::remove(path);
+}
+
+TEST(Coordinator, RefusesATamperedCheckpoint) {
+  auto& r = shared();
+  const auto path = (std::filesystem::temp_directory_path() / "semap_loop_checkpoint3.json").string();
+  sim::Simulator simulator(r.world, *r.world.scenario, Seeder(1));
+  coordinate::Coordinator loop(r.world, r.parts, simulator, settings(coordinate::GlobalUpdate::Lift));
+  loop.macroStep();
+  loop.saveCheckpoint(path);
+  nlohmann::json good;
+  std::ifstream(path) >> good;
+  // each edit once: accepted before, then an empty true placement in 192 rows of steps.csv or a crash
+  const std::vector<std::pair<std::string, std::function<void(nlohmann::json&)>>> edits = {
+      {"placement", [](nlohmann::json& j) { j["simulator"]["overrides"][0] = 50; }},
+      {"robot stands at placement", [](nlohmann::json& j) { j["simulator"]["robot"] = -3; }},
+      {"gripper holds", [](nlohmann::json& j) { j["simulator"]["held"] = 7; }},
+      {"puts an object at placement", [](nlohmann::json& j) { j["trace"]["steps"][0]["true"][0] = 99; }},
+      {"has the entry", [](nlohmann::json& j) { j["belief"][0][0] = 5.0; }},
+      {"sums to", [](nlohmann::json& j) { j["belief"][0][0] = 0.0; }},
+      {"selects partition", [](nlohmann::json& j) { j["trace"]["decisions"][0]["selected"] = 9; }},
+      {"decayed the belief last", [](nlohmann::json& j) { j["last_decay_step"] = 1000; }},
+  };
+  for (const auto& [message, edit] : edits) {
+    nlohmann::json bad = good;
+    edit(bad);
+    std::ofstream(path) << bad.dump();
+    sim::Simulator again(r.world, *r.world.scenario, Seeder(1));
+    coordinate::Coordinator resumed(r.world, r.parts, again, settings(coordinate::GlobalUpdate::Lift));
+    try {
+      resumed.loadCheckpoint(path);
+      ADD_FAILURE() << "accepted: " << message;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
   std::filesystem::remove(path);
 }
 

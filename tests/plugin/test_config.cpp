@@ -56,6 +56,31 @@ TEST(RunConfig, ReadsSectionsAndPluginParameters) {
   EXPECT_EQ(solver->params().getString("fail"), "none");  // the default filled in
 }
 
+TEST(RunConfig, ACommandLinePluginWinsAndSetIsCheckedAgainstIt) {
+  test::PluginFolder folder;
+  // `semap --set solver.answer=9 solve F --solver fixture` with a config for sarsop
+  const std::string file = "[solver]\nname = \"sarsop\"\nmax_beliefs = 5\ntimeout = 3\n";
+  PluginChoices flags;
+  flags.solver = "fixture";
+  RunConfig c = parseRunConfig(file, "run.toml", {"solver.answer=9"}, flags);
+  EXPECT_EQ(c.solver.name, "fixture");
+  EXPECT_EQ(c.solver.values.getInt("answer"), 9) << "--set is for the plugin the flag chose";
+  EXPECT_FALSE(c.solver.values.has("max_beliefs")) << "the file's values were for sarsop";
+  EXPECT_EQ(c.solve.getReal("timeout"), 3.0) << "general keys stay";
+  // the flag wins over --set solver.name as well
+  EXPECT_EQ(parseRunConfig("", "run.toml", {"solver.name=nosuch"}, flags).solver.name, "fixture");
+  // a --set key the chosen plugin does not declare names that plugin
+  try {
+    parseRunConfig(file, "run.toml", {"solver.max_beliefs=100"}, flags);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("unknown key 'max_beliefs' for solver plugin 'fixture'"));
+  }
+  // the flag naming the file's own plugin keeps the file's values
+  RunConfig same = parseRunConfig("[solver]\nname = \"fixture\"\nanswer = 7\n", "run.toml", {}, flags);
+  EXPECT_EQ(same.solver.values.getInt("answer"), 7);
+}
+
 TEST(RunConfig, OverridesWinAndAreChecked) {
   test::PluginFolder folder;
   RunConfig c = parseRunConfig("[solver]\nname = \"fixture\"\nanswer = 7\n", "run.toml",

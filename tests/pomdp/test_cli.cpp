@@ -138,3 +138,58 @@ TEST(PomdpCli, SolveAndEvaluateReadPomdpxToo) {
   EXPECT_EQ(b.code, 1);
   EXPECT_NE(b.err.find(broken.string() + ":"), std::string::npos) << b.err;
 }
+
+TEST(PomdpCli, SolveNeverWritesThePolicyOverItsInput) {
+  const fs::path copy = scratch("same.pomdp");
+  fs::copy_file(tigerFile(), copy, fs::copy_options::overwrite_existing);
+  const std::string before = [&] {
+    std::ifstream in(copy);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }();
+  for (const std::string& output : {copy.string(), (copy.parent_path() / "." / copy.filename()).string()}) {
+    const auto r = runCli("solve '" + copy.string() + "' --timeout 1 -o '" + output + "'");
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("that is the input file"), std::string::npos) << r.err;
+  }
+  std::ifstream in(copy);
+  std::stringstream after;
+  after << in.rdbuf();
+  EXPECT_EQ(after.str(), before) << "the model file was overwritten";
+  EXPECT_EQ(runCli("solve '" + copy.string() + "' --timeout 1 -o ''").code, 1) << "an empty file name";
+}
+
+TEST(PomdpCli, SolveRefusesANegativeIterationLimitAndOverflowingRewards) {
+  const auto r = runCli("solve '" + tigerFile() + "' --max-iterations -1");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("--max-iterations"), std::string::npos) << r.err;
+  // rewards of 1e307: values overflow to inf (SARSOP crashed in its trial)
+  std::ifstream in(tigerFile());
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string model = text.str();
+  const std::string listen = "R:listen : * : * : * -1";
+  ASSERT_NE(model.find(listen), std::string::npos);
+  model.replace(model.find(listen), listen.size(), "R:listen : * : * : * 1e307");
+  const fs::path big = scratch("big.pomdp");
+  std::ofstream(big) << model;
+  for (const char* solver : {"sarsop", "pbvi", "perseus"}) {
+    const auto s = runCli("solve '" + big.string() + "' --solver " + solver + " --timeout 1");
+    EXPECT_EQ(s.code, 1) << solver << ": " << s.err;
+    EXPECT_NE(s.err.find("rescale the rewards"), std::string::npos) << solver << ": " << s.err;
+  }
+}
+
+TEST(PomdpCli, EvaluateWarnsAboutAPolicyWrittenForAnotherModel) {
+  const std::string paint = std::string(SEMAP_SHARED_DIR) + "/benchmarks/pomdp/paint.95.POMDP";
+  const std::string standTiger = std::string(SEMAP_SHARED_DIR) + "/benchmarks/pomdp/stand-tiger.95.POMDP";
+  const fs::path policy = scratch("paint.policy");
+  ASSERT_EQ(runCli("solve '" + paint + "' --timeout 1 -o '" + policy.string() + "'").code, 0);
+  const auto same = runCli("evaluate '" + paint + "' '" + policy.string() + "' --runs 10");
+  EXPECT_EQ(same.code, 0);
+  EXPECT_EQ(same.err.find("was written for model"), std::string::npos) << same.err;
+  const auto other = runCli("evaluate '" + standTiger + "' '" + policy.string() + "' --runs 10");
+  EXPECT_EQ(other.code, 0) << "both have 4 states: a warning, not an error";
+  EXPECT_NE(other.err.find("the policy was written for model 'paint.95'"), std::string::npos) << other.err;
+}

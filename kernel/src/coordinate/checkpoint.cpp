@@ -2,6 +2,7 @@
 // the simulator (its random stream included), the trace so far and the
 // identities of the policies, as JSON written atomically.
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -128,12 +129,36 @@ void Coordinator::loadCheckpoint(const std::string& path) {
     if (belief.perObject.size() != world_.objects.size())
       throw InputError(path + ": the checkpoint's belief is over " + std::to_string(belief.perObject.size()) +
                        " objects, the world has " + std::to_string(world_.objects.size()));
-    for (size_t i = 0; i < belief.perObject.size(); ++i)
-      if (belief.perObject[i].size() != world_.objects[i].placements.size())
-        throw InputError(path + ": the checkpoint's belief of '" + world_.objects[i].name + "' has the wrong size");
+    auto require = [&](bool ok, const std::string& what) {
+      if (!ok) throw InputError(path + ": the checkpoint " + what);
+    };
+    for (size_t i = 0; i < belief.perObject.size(); ++i) {
+      const auto& p = belief.perObject[i];
+      const std::string object = "'" + world_.objects[i].name + "'";
+      require(p.size() == world_.objects[i].placements.size(), "belief of " + object + " has the wrong size");
+      double sum = 0;
+      for (double x : p) {
+        require(std::isfinite(x) && x >= 0 && x <= 1, "belief of " + object + " has the entry " + std::to_string(x));
+        sum += x;
+      }
+      require(std::abs(sum - 1) <= 1e-6, "belief of " + object + " sums to " + std::to_string(sum));
+    }
+    const int placements = static_cast<int>(world_.placements.size());
+    const int numPartitions = static_cast<int>(partitions_.size());
     Trace trace;
     const auto& jt = j.at("trace");
-    for (const auto& r : jt.at("steps")) trace.steps.push_back(stepFromJson(r));
+    for (const auto& r : jt.at("steps")) {
+      StepRecord step = stepFromJson(r);
+      const std::string at = "trace's step " + std::to_string(step.step);
+      require(step.truePlacement.size() == world_.objects.size() && step.beliefTrue.size() == world_.objects.size() &&
+                  step.hellinger.size() == world_.objects.size(),
+              at + " is not over the world's " + std::to_string(world_.objects.size()) + " objects");
+      for (int q : step.truePlacement)
+        require(q >= -1 && q < placements, at + " puts an object at placement " + std::to_string(q));
+      require(step.partition >= -1 && step.partition < numPartitions,
+              at + " names partition " + std::to_string(step.partition));
+      trace.steps.push_back(std::move(step));
+    }
     for (const auto& d : jt.at("decisions")) {
       DecisionRecord rec;
       rec.step = d.at("step").get<int>();
@@ -141,20 +166,32 @@ void Coordinator::loadCheckpoint(const std::string& path) {
       rec.selected = d.at("selected").get<int>();
       const auto idle = d.at("idle").get<std::vector<int>>();
       rec.idle.assign(idle.begin(), idle.end());
+      const std::string at = "decision at step " + std::to_string(rec.step);
+      require(rec.values.size() == partitions_.size() && rec.idle.size() == partitions_.size(),
+              at + " is not over the " + std::to_string(numPartitions) + " partitions");
+      require(rec.selected >= -1 && rec.selected < numPartitions, at + " selects partition " + std::to_string(rec.selected));
       trace.decisions.push_back(rec);
     }
     trace.taskCompleted = jt.at("task_completed").get<bool>();
     trace.taskCompletedStep = jt.at("task_completed_step").get<int>();
     trace.graspStep = jt.at("grasp_step").get<int>();
 
-    simulator_.restore(s);
+    try {
+      simulator_.restore(s);
+    } catch (const InputError& e) {
+      throw InputError(path + ": the checkpoint's " + e.what());
+    }
     belief_ = belief;
     shown_ = belief_;
     const auto idle = j.at("idle").get<std::vector<int>>();
     if (idle.size() != partitions_.size())
       throw InputError(path + ": the checkpoint marks " + std::to_string(idle.size()) + " idle flags for " +
                        std::to_string(partitions_.size()) + " partitions");
-    lastDecayStep_ = j.at("last_decay_step").get<int>();
+    const int lastDecay = j.at("last_decay_step").get<int>();
+    require(lastDecay >= 0 && lastDecay <= s.step, "decayed the belief last at step " + std::to_string(lastDecay) +
+                                                       ", not within the run's " + std::to_string(s.step) + " steps");
+    for (int flag : idle) require(flag == 0 || flag == 1, "marks a partition idle with " + std::to_string(flag));
+    lastDecayStep_ = lastDecay;
     idle_.assign(idle.begin(), idle.end());
     trace_ = std::move(trace);
   } catch (const nlohmann::json::exception& e) {

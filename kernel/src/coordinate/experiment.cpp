@@ -158,7 +158,7 @@ nlohmann::json manifestBase(const PreparedWorld& prepared, const ExperimentOptio
   m["global_update"] = toString(options.update);
   m["plugins"] = {{"solver", options.config.solver.name},
                   {"inference", options.config.inference.name},
-                  {"partitioner", prepared.world.partitions.empty() ? prepared.world.partitioner : "explicit"}};
+                  {"partitioner", prepared.partitioner}};
   nlohmann::json parts = nlohmann::json::array();
   for (size_t n = 0; n < prepared.partitions.size(); ++n) {
     const auto& s = prepared.solves[n];
@@ -251,6 +251,8 @@ PreparedWorld prepareWorld(const std::string& worldPath, const ExperimentOptions
   const bool configured = !options.config.partitioner.location.file.empty();
   const std::vector<world::Partition> parts =
       compile::makePartitions(w, configured ? options.config.partitioner.name : std::string());
+  prepared.partitioner = configured ? options.config.partitioner.name
+                                    : (w.partitions.empty() ? w.partitioner : std::string("explicit"));
 
   auto backend = options.config.makeInferenceBackend();
   compile::Compiler compiler(w, backend);

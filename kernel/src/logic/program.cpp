@@ -23,6 +23,14 @@ const char* libraryText();
 
 namespace fs = std::filesystem;
 
+/// What identifies a consulted file: its canonical path, or the path as given
+/// where there is none (a pipe such as /dev/stdin or <(...)).
+static std::string sameFileKey(const fs::path& p) {
+  std::error_code ec;
+  const fs::path canonical = fs::weakly_canonical(p, ec);
+  return ec ? p.lexically_normal().string() : canonical.string();
+}
+
 struct Program::Impl {
   TermStore store;
   Database db;
@@ -196,7 +204,7 @@ struct Program::Impl {
       sink.error(loc, "consult: cannot find the file '" + name + "' (" + p.string() + ")");
       return;
     }
-    std::string canon = fs::weakly_canonical(p).string();
+    std::string canon = sameFileKey(p);
     for (const auto& c : consulted)
       if (c == canon) return;  // each file once: also breaks consult cycles
     consulted.push_back(canon);
@@ -389,8 +397,7 @@ bool Program::loadFile(const std::string& path, DiagnosticSink& sink) {
     sink.error(SourceLocation{path, 0, 0, 1}, e.what());
     return false;
   }
-  std::string canon = fs::weakly_canonical(fs::path(path)).string();
-  impl_->consulted.push_back(canon);
+  impl_->consulted.push_back(sameFileKey(path));
   return impl_->load(buf, sink, fs::path(path).parent_path().string());
 }
 

@@ -150,10 +150,38 @@ class Builder {
     entries.push_back(std::move(e));
   }
 
+  /// A command's plugin flag: wins over every `name` entry; when it differs
+  /// from the file's plugin, the file's other keys of the section that are
+  /// not general keys are dropped (checked in build()).
+  void choose(const std::string& section, const std::string& plugin, const std::string& flag) {
+    if (plugin.empty()) return;
+    std::string fileName;
+    for (const auto& e : entries)
+      if (e.section == section && e.key == "name" && !e.fromOverride && e.value &&
+          std::holds_alternative<std::string>(*e.value))
+        fileName = std::get<std::string>(*e.value);
+    if (plugin != fileName) dropFileValues_.push_back(section);
+    Entry e;
+    e.section = section;
+    e.key = "name";
+    e.text = plugin;
+    e.location.file = flag + " " + plugin;
+    e.fromOverride = true;
+    keyLocations_[entries.size()] = e.location;
+    entries.push_back(std::move(e));
+  }
+
+  void choose(const PluginChoices& c) {
+    choose("solver", c.solver, "the command line's solver");
+    choose("inference", c.inference, "the command line's inference backend");
+    choose("partitioner", c.partitioner, "the command line's partitioner");
+  }
+
   RunConfig build(const std::string& source) {
     RunConfig cfg;
     cfg.source = source;
-    // 1. the plugin of each category: the last `name` wins (overrides come last)
+    // 1. the plugin of each category: the last `name` wins (overrides, then
+    // the command's flag, come last)
     std::map<std::string, const Entry*> nameEntry;
     for (const auto& e : entries)
       if (e.key == "name" && categoryOfSection(e.section)) nameEntry[e.section] = &e;
@@ -201,6 +229,9 @@ class Builder {
         }
       }
       const PluginManifest* m = nullptr;
+      if (!spec && !e.fromOverride &&
+          std::find(dropFileValues_.begin(), dropFileValues_.end(), e.section) != dropFileValues_.end())
+        continue;  // given in the file for the plugin the command's flag replaced
       if (!spec && categoryOfSection(e.section)) {
         auto c = chosen.find(e.section);
         if (c == chosen.end() || c->second == nullptr) continue;  // the plugin itself was already an error
@@ -250,6 +281,7 @@ class Builder {
  private:
   std::optional<std::vector<PluginManifest>> manifests_;  ///< read when a plugin section is first checked
   std::map<size_t, SourceLocation> keyLocations_;
+  std::vector<std::string> dropFileValues_;  ///< sections whose plugin a command's flag replaced
 
   const std::vector<PluginManifest>& manifests() {
     if (!manifests_) manifests_ = discoverPlugins();
@@ -284,27 +316,32 @@ class Builder {
 
 }  // namespace
 
-RunConfig parseRunConfig(const std::string& text, const std::string& sourceName, const std::vector<std::string>& overrides) {
+RunConfig parseRunConfig(const std::string& text, const std::string& sourceName, const std::vector<std::string>& overrides,
+                         const PluginChoices& choices) {
   Builder b;
   b.readToml(text, sourceName);
   if (b.sink.hasErrors()) b.sink.throwIfErrors();  // a syntax error: nothing else is meaningful
   for (const auto& o : overrides) b.readOverride(o);
+  b.choose(choices);
   return b.build(sourceName);
 }
 
-RunConfig loadRunConfig(const std::string& path, const std::vector<std::string>& overrides) {
+RunConfig loadRunConfig(const std::string& path, const std::vector<std::string>& overrides,
+                        const PluginChoices& choices) {
   auto buffer = SourceBuffer::fromFile(path);
-  return parseRunConfig(buffer->text(), path, overrides);
+  return parseRunConfig(buffer->text(), path, overrides, choices);
 }
 
-RunConfig RunConfig::fromOverrides(const std::vector<std::string>& overrides) {
+RunConfig RunConfig::fromOverrides(const std::vector<std::string>& overrides, const PluginChoices& choices) {
   Builder b;
   for (const auto& o : overrides) b.readOverride(o);
+  b.choose(choices);
   return b.build("");
 }
 
-RunConfig runConfigFor(const std::string& path, const std::vector<std::string>& overrides) {
-  return path.empty() ? RunConfig::fromOverrides(overrides) : loadRunConfig(path, overrides);
+RunConfig runConfigFor(const std::string& path, const std::vector<std::string>& overrides,
+                       const PluginChoices& choices) {
+  return path.empty() ? RunConfig::fromOverrides(overrides, choices) : loadRunConfig(path, overrides, choices);
 }
 
 pomdp::Termination RunConfig::termination() const {

@@ -242,10 +242,19 @@ std::vector<PluginManifest> discoverPlugins(const std::vector<fs::path>& searchP
   for (const auto& dir : searchPath) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
-    std::vector<fs::path> libraries;
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    std::vector<fs::path> libraries, manifests;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
       if (it->path().extension() == ".so") libraries.push_back(it->path());
+      if (it->path().extension() == ".json") manifests.push_back(it->path());
+    }
     std::sort(libraries.begin(), libraries.end());
+    std::sort(manifests.begin(), manifests.end());
+    for (const auto& manifest : manifests) {  // a plugin whose library was removed or never built
+      fs::path lib = manifest;
+      lib.replace_extension(".so");
+      if (!fs::exists(lib, ec))
+        log::warn("{}: a plugin manifest without its library {}; skipped", manifest.string(), lib.filename().string());
+    }
     for (const auto& lib : libraries) {
       fs::path manifestPath = lib;
       manifestPath.replace_extension(".json");

@@ -275,6 +275,23 @@ void FactoredModel::validate(double tolerance) const {
     for (double v : r.values)
       if (!std::isfinite(v)) fail(*this, what + " has a non-finite value");
   }
+  {
+    // the largest reward of a step: every table's largest entry, and each IR factor's
+    double largest = 0;
+    for (const auto& r : rewards) {
+      double m = 0;
+      for (double v : r.values) m = std::max(m, std::abs(v));
+      largest += m;
+    }
+    for (const auto& ir : informationRewards) {
+      double m = 0;
+      for (const auto& row : ir.reward)
+        for (double v : row)
+          if (std::isfinite(v)) m = std::max(m, std::abs(v));
+      largest += m;
+    }
+    if (auto problem = valueRangeProblem(largest, discount)) fail(*this, *problem);
+  }
   for (const auto& ir : informationRewards) {
     const std::string what = "information reward '" + ir.name + "'";
     if (ir.stateFactor < 0 || ir.stateFactor >= static_cast<int>(stateFactors.size()))

@@ -50,6 +50,14 @@ void checkRows(const Model& m, const SparseMatrix& mat, const char* table, int a
 
 }  // namespace
 
+std::optional<std::string> valueRangeProblem(double largestReward, double discount) {
+  const double largestValue = largestReward / (1.0 - discount);
+  if (largestValue <= kMaxValueMagnitude) return std::nullopt;
+  return "rewards up to " + fmtNumber(largestReward) + " with discount " + fmtNumber(discount) + " give values up to " +
+         fmtNumber(largestValue) + ", beyond the " + fmtNumber(kMaxValueMagnitude) +
+         " the solvers can add and compare without overflow: rescale the rewards";
+}
+
 void Model::validate(double tolerance) const {
   const int S = numStates(), A = numActions(), O = numObservations();
   require(S > 0, *this, "has no states");
@@ -74,6 +82,13 @@ void Model::validate(double tolerance) const {
               std::to_string(S) + "x" + std::to_string(A));
   require(reward.allFinite(), *this, "R has a non-finite entry");
   require(discount >= 0 && discount < 1, *this, "discount " + fmtNumber(discount) + " is not in [0, 1)");
+  {
+    double largest = reward.size() > 0 ? reward.cwiseAbs().maxCoeff() : 0.0;
+    for (const auto& f : informationRewards)
+      for (const auto& r : f.rewards)
+        if (r.size() > 0 && r.allFinite()) largest += r.cwiseAbs().maxCoeff();
+    if (auto problem = valueRangeProblem(largest, discount)) require(false, *this, *problem);
+  }
   for (int a = 0; a < A; ++a) {
     checkRows(*this, transition[a], "T", a, tolerance, stateNames, "s");
     checkRows(*this, observation[a], "O", a, tolerance, stateNames, "s'");

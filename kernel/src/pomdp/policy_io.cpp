@@ -53,10 +53,14 @@ class PolicyParser {
     sink_.addSource(src_);
   }
 
-  Policy parse() {
+  Policy parse(std::string* modelName) {
     Policy policy;
     Tag t = nextElement();
     if (t.name != "Policy" || t.closing) fail(t.at, "expected <Policy>, found <" + t.name + ">");
+    if (modelName) {
+      auto m = t.attributes.find("model");
+      *modelName = m == t.attributes.end() ? std::string() : m->second;
+    }
     Tag av = nextElement();
     if (av.name != "AlphaVector" || av.closing) fail(av.at, "expected <AlphaVector>, found <" + av.name + ">");
     const long length = intAttribute(av, "vectorLength");
@@ -259,14 +263,14 @@ void writePolicyFile(const Policy& policy, const std::string& path, const std::s
   if (!out) throw InputError(path + ": write error");
 }
 
-Policy parsePolicy(const std::string& text, const std::string& sourceName) {
+Policy parsePolicy(const std::string& text, const std::string& sourceName, std::string* modelName) {
   PolicyParser parser(std::make_shared<SourceBuffer>(sourceName, text));
-  return parser.parse();
+  return parser.parse(modelName);
 }
 
-Policy readPolicyFile(const std::string& path) {
+Policy readPolicyFile(const std::string& path, std::string* modelName) {
   PolicyParser parser(SourceBuffer::fromFile(path));
-  return parser.parse();
+  return parser.parse(modelName);
 }
 
 }  // namespace semap::pomdp

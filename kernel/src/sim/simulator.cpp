@@ -104,6 +104,25 @@ void Simulator::restore(const SimulatorState& state) {
   if (state.overrides.size() != world_.objects.size() || state.overrideStep.size() != world_.objects.size())
     throw InputError("simulator state is for " + std::to_string(state.overrides.size()) + " objects, the world has " +
                      std::to_string(world_.objects.size()));
+  const int placements = static_cast<int>(world_.placements.size());
+  const int objects = static_cast<int>(world_.objects.size());
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw InputError("simulator state: " + what);
+  };
+  require(state.step >= 0, "the step " + std::to_string(state.step) + " is negative");
+  require(state.robotPlacement >= 0 && state.robotPlacement < placements,
+          "the robot stands at placement " + std::to_string(state.robotPlacement) + " of " + std::to_string(placements));
+  require(state.held >= -1 && state.held < objects,
+          "the gripper holds object " + std::to_string(state.held) + " of " + std::to_string(objects));
+  for (int i = 0; i < objects; ++i) {
+    const int q = state.overrides[static_cast<size_t>(i)];
+    const int at = state.overrideStep[static_cast<size_t>(i)];
+    require(q >= -1 && q < placements, "object " + world_.objects[static_cast<size_t>(i)].name + " was put at placement " +
+                                           std::to_string(q) + " of " + std::to_string(placements));
+    require(at >= -1 && at <= state.step, "object " + world_.objects[static_cast<size_t>(i)].name +
+                                              " was put down at step " + std::to_string(at) + ", after step " +
+                                              std::to_string(state.step));
+  }
   std::istringstream in(state.rngState);
   Rng rng;
   in >> rng;

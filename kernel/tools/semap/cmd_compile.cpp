@@ -76,15 +76,25 @@ nlohmann::json partitionJson(const compile::CompiledPartition& p, const world::W
   return j;
 }
 
+/// The partitions `semap run` would make: the command's --partitioner, else
+/// the run config's when it names one, else the world's own.
+std::vector<world::Partition> partitionsFor(const world::WorldModel& world, const RunConfig& config) {
+  const bool configured = !config.partitioner.location.file.empty();
+  return compile::makePartitions(world, configured ? config.partitioner.name : std::string());
+}
+
 int runCompile(const CompileOptions& o, const GlobalOptions& options) {
   world::WorldModel world = dsl::loadWorldOrThrow(o.file);
-  auto parts = compile::makePartitions(world, o.partitioner);
-  RunConfig config = runConfigFor(options.configFile, options.overrides);
-  config.inference.choose(o.inference);
+  PluginChoices flags;
+  flags.inference = o.inference;
+  flags.partitioner = o.partitioner;
+  RunConfig config = runConfigFor(options.configFile, options.overrides, flags);
+  auto parts = partitionsFor(world, config);
   compile::Compiler compiler(world, config.makeInferenceBackend());
   createOutputFolder(o.out);
   std::string stem = std::filesystem::path(o.file).stem().string();
   auto emits = splitList(o.emit);
+  if (emits.empty()) throw InputError("--emit: no format given (problog, pomdp, pomdpx, json)");
   const std::vector<std::string> known{"problog", "pomdp", "pomdpx", "json"};
   for (const auto& e : emits)
     if (std::find(known.begin(), known.end(), e) == known.end())
@@ -92,6 +102,12 @@ int runCompile(const CompileOptions& o, const GlobalOptions& options) {
                        (didYouMean(e, known).empty() ? "" : "; " + didYouMean(e, known)));
   auto wants = [&](const std::string& e) { return std::find(emits.begin(), emits.end(), e) != emits.end(); };
   std::vector<std::string> written;
+  // never over a file the world was read from (`semap compile st.pl --out .`)
+  const std::vector<std::string> inputs = world.files.empty() ? std::vector<std::string>{o.file} : world.files;
+  auto writeText = [&](const std::filesystem::path& path, const std::string& text) {
+    refuseOverwritingInput(path.string(), inputs, "--out");
+    cli::writeText(path, text);
+  };
   if (wants("problog")) {
     auto path = std::filesystem::path(o.out) / (stem + ".pl");
     writeText(path, compiler.problogProgram(compile::GlobalBelief::initial(world)));
@@ -125,9 +141,11 @@ int runCompile(const CompileOptions& o, const GlobalOptions& options) {
   return 0;
 }
 
-int runStats(const CompileOptions& o) {
+int runStats(const CompileOptions& o, const GlobalOptions& options) {
   world::WorldModel world = dsl::loadWorldOrThrow(o.file);
-  auto parts = compile::makePartitions(world, o.partitioner);
+  PluginChoices flags;
+  flags.partitioner = o.partitioner;
+  auto parts = partitionsFor(world, runConfigFor(options.configFile, options.overrides, flags));
   world::Partition whole{"whole", {}, {}};
   for (size_t q = 0; q < world.placements.size(); ++q) whole.placements.push_back(static_cast<int>(q));
   std::vector<compile::PartitionSize> sizes;
@@ -184,7 +202,7 @@ void registerCompileCommands(CLI::App& app, GlobalOptions& options) {
   compile->add_option("--out", compileOpts->out, "output folder")->capture_default_str();
   compile->add_option("--inference", compileOpts->inference,
                       "inference backend plugin (default: the run config's, exact; its parameters: --set inference.KEY=V)");
-  compile->add_option("--partitioner", compileOpts->partitioner, "partitioner plugin (default: the world's)");
+  compile->add_option("--partitioner", compileOpts->partitioner, "partitioner plugin (default: the run config's when it names one, else the world's)");
   compile->callback([compileOpts, &options] {
     if (int rc = runCompile(*compileOpts, options)) throw CLI::RuntimeError(rc);
   });
@@ -192,10 +210,10 @@ void registerCompileCommands(CLI::App& app, GlobalOptions& options) {
   auto statsOpts = std::make_shared<CompileOptions>();
   auto* stats = app.add_subcommand("stats", "sizes of each partition's POMDP-IR against one flat model of the house");
   stats->add_option("file", statsOpts->file, "world file")->required()->check(CLI::ExistingFile);
-  stats->add_option("--partitioner", statsOpts->partitioner, "partitioner plugin (default: the world's)");
+  stats->add_option("--partitioner", statsOpts->partitioner, "partitioner plugin (default: the run config's when it names one, else the world's)");
   stats->add_flag("--json", statsOpts->json, "one JSON object");
-  stats->callback([statsOpts] {
-    if (int rc = runStats(*statsOpts)) throw CLI::RuntimeError(rc);
+  stats->callback([statsOpts, &options] {
+    if (int rc = runStats(*statsOpts, options)) throw CLI::RuntimeError(rc);
   });
 }
 

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "commands.hpp"
 #include "semap/core/diagnostics.hpp"
@@ -18,7 +19,7 @@ namespace {
 struct ProbOptions {
   std::string file;
   std::string backend;  ///< empty: the run config's ([inference] name, default exact)
-  int64_t samples = 0;
+  std::optional<int64_t> samples;  ///< --samples; unset: the backend's own
   bool printGround = false;
   bool exportProblog = false;
   bool stats = false;
@@ -43,17 +44,18 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
     gp.print(std::cout);
     return;
   }
-  RunConfig config = runConfigFor(options.configFile, options.overrides);
-  config.inference.choose(po.backend);
+  PluginChoices flags;
+  flags.inference = po.backend;
+  RunConfig config = runConfigFor(options.configFile, options.overrides, flags);
   auto backend = loadInferenceBackend(config.inference.name);
   ParamSet params(backend->parameters());
   for (const auto& [key, value] : config.inference.values.values()) params.set(key, value);
-  if (po.samples > 0) {
+  if (po.samples) {
     bool declared = false;
     for (const ParamSpec& spec : backend->parameters()) {
       if (spec.name != "samples") continue;
       declared = true;
-      ParamValue v = static_cast<int64_t>(po.samples);
+      ParamValue v = *po.samples;
       if (auto err = checkParam(spec, v)) throw InputError("--samples: " + *err);
       params.set("samples", v);
     }

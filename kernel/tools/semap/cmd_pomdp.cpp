@@ -14,6 +14,8 @@
 
 #include "commands.hpp"
 #include "semap/core/error.hpp"
+#include "semap/core/files.hpp"
+#include "semap/core/log.hpp"
 #include "semap/plugin/config.hpp"
 #include "semap/plugin/loader.hpp"
 #include "semap/pomdp/evaluate.hpp"
@@ -38,7 +40,7 @@ struct SolveArgs {
   std::optional<double> timeout;
   std::optional<double> precision;
   std::optional<int64_t> maxIterations;
-  std::string output;
+  std::optional<std::string> output;
   bool json = false;
 };
 
@@ -46,9 +48,11 @@ void runSolve(const SolveArgs& args, const GlobalOptions& options) {
   announceSeed(options);
   pomdp::Model model = pomdp::readModelFile(args.file);
   model.validate(1e-6);
+  if (args.output) refuseOverwritingInput(*args.output, {args.file}, "-o");
 
-  RunConfig config = runConfigFor(options.configFile, options.overrides);
-  config.solver.choose(args.solver);
+  PluginChoices flags;
+  flags.solver = args.solver;
+  RunConfig config = runConfigFor(options.configFile, options.overrides, flags);
   pomdp::Termination termination = config.termination();
   if (args.timeout) {
     if (!(*args.timeout > 0)) throw InputError("--timeout must be positive");
@@ -58,7 +62,10 @@ void runSolve(const SolveArgs& args, const GlobalOptions& options) {
     if (!(*args.precision >= 0)) throw InputError("--precision must be non-negative");
     termination.precision = *args.precision;
   }
-  if (args.maxIterations) termination.maxIterations = *args.maxIterations;
+  if (args.maxIterations) {
+    if (*args.maxIterations < 0) throw InputError("--max-iterations must be >= 0 (0 = no limit)");
+    if (*args.maxIterations > 0) termination.maxIterations = *args.maxIterations;
+  }
   interrupted.store(false);
   termination.cancel = &interrupted;
   auto previous = std::signal(SIGINT, onInterrupt);
@@ -81,7 +88,7 @@ void runSolve(const SolveArgs& args, const GlobalOptions& options) {
   std::signal(SIGINT, previous);
   if (result.status == pomdp::SolveStatus::Failed)
     throw PluginError(config.solver.name, "the solve failed" + (result.message.empty() ? "" : ": " + result.message));
-  if (!args.output.empty()) pomdp::writePolicyFile(result.policy, args.output, model.name);
+  if (args.output) pomdp::writePolicyFile(result.policy, *args.output, model.name);
 
   if (args.json) {
     nlohmann::json j;
@@ -95,7 +102,7 @@ void runSolve(const SolveArgs& args, const GlobalOptions& options) {
     j["upper_bound"] = result.upperBound ? nlohmann::json(*result.upperBound) : nlohmann::json(nullptr);
     j["alpha_vectors"] = result.policy.size();
     j["seed"] = options.seed;
-    if (!args.output.empty()) j["policy"] = args.output;
+    if (args.output) j["policy"] = *args.output;
     if (!result.message.empty()) j["message"] = result.message;
     std::cout << j.dump() << "\n";
   } else {
@@ -103,7 +110,7 @@ void runSolve(const SolveArgs& args, const GlobalOptions& options) {
               << fixed(result.seconds, 4) << " s: lower bound " << fixed(result.lowerBound, 8);
     if (result.upperBound) std::cout << ", upper bound " << fixed(*result.upperBound, 8);
     std::cout << ", " << result.policy.size() << " alpha vectors";
-    if (!args.output.empty()) std::cout << ", policy written to " << args.output;
+    if (args.output) std::cout << ", policy written to " << *args.output;
     std::cout << "\n";
     if (!result.message.empty()) std::cout << "  " << result.message << "\n";
   }
@@ -132,7 +139,10 @@ void runEvaluate(const EvaluateArgs& args, const GlobalOptions& options) {
   eo.lookahead = args.lookahead;
   pomdp::Model model = pomdp::readModelFile(args.file);
   model.validate(1e-6);
-  pomdp::Policy policy = pomdp::readPolicyFile(args.policy);
+  std::string policyModel;
+  pomdp::Policy policy = pomdp::readPolicyFile(args.policy, &policyModel);
+  if (!policyModel.empty() && policyModel != model.name)
+    log::warn("{}: the policy was written for model '{}', {} is '{}'", args.policy, policyModel, args.file, model.name);
   if (policy.numStates != model.numStates())
     throw InputError(args.policy + ": the policy's vectors have " + std::to_string(policy.numStates) + " entries but " +
                      args.file + " has " + std::to_string(model.numStates()) + " states");

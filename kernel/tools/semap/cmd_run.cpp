@@ -71,28 +71,33 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
   cmd->add_option("--out", run->out, "output folder (default runs/<world>-<scenario>-s<seed>-<time>)");
   cmd->add_option("--scenario", run->scenario, "scenario to run (default: the file's first)");
   cmd->add_option("--error-factor", run->errorFactor, "true sensor error rates = E x the modelled ones")
-      ->check(CLI::PositiveNumber);
+      ->check(finitePositive());
   cmd->add_option("--budget", run->budget, "steps a partition's policy keeps control (overrides run.max_partition_steps)")
-      ->check(CLI::PositiveNumber);
+      ->check(finitePositive());
   cmd->add_option("--update", run->update, "global belief update: program (inference with evidence) or lift (Eq. 13)")
       ->check(CLI::IsMember({"program", "lift"}))
       ->capture_default_str();
   cmd->add_option("--resume", run->resume, "continue from a checkpoint.json (same world, config and seed)");
   cmd->add_option("--policies", run->policies, "reuse the policies of a policies.json where model, solver and parameters match")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--stop-after", run->stopAfter, "stop after N steps, leaving a checkpoint (as if interrupted)")
-      ->check(CLI::PositiveNumber);
+  cmd->add_option("--stop-after", run->stopAfter,
+                  "stop at the end of the episode that reaches step N, leaving a checkpoint (as if interrupted)")
+      ->check(finitePositive());
   cmd->add_flag("--save-policies", run->savePolicies,
                 "write policies.json (every alpha vector; written anyway when checkpointing) for a later --policies");
   cmd->add_flag("--no-plots", run->noPlots, "do not draw plots");
   cmd->add_flag("--quiet", run->quiet, "no summary on stdout");
-  cmd->add_option("--sweep-error", run->sweep, "robustness sweep: comma-separated error factors, e.g. 1,1.5,2,3");
-  cmd->add_option("--vary", run->vary,
-                  "sensitivity sweep: PARAM=V1,V2,... with PARAM one of decay, false_positive, detection, "
-                  "reference_volume (litres), commit_reward, move_cost, budget");
+  auto* sweep = cmd->add_option("--sweep-error", run->sweep,
+                                "robustness sweep: comma-separated error factors, e.g. 1,1.5,2,3");
+  auto* vary = cmd->add_option("--vary", run->vary,
+                               "sensitivity sweep: PARAM=V1,V2,... with PARAM one of decay, false_positive, detection, "
+                               "reference_volume (litres), commit_reward, move_cost, budget");
+  vary->excludes(sweep);
   cmd->add_option("--seeds", run->seeds, "sweep: runs per error factor (default run.runs, at least 4)")
-      ->check(CLI::PositiveNumber);
-  cmd->callback([run, &options] {
+      ->check(finitePositive());
+  cmd->callback([run, &options, sweep, vary] {
+    if (sweep->count() > 0 && run->sweep.empty()) throw CLI::ValidationError("--sweep-error", "needs at least one error factor");
+    if (vary->count() > 0 && run->vary.empty()) throw CLI::ValidationError("--vary", "needs PARAM=V1,V2,...");
     coordinate::ExperimentOptions o;
     o.config = runConfigFor(options.configFile, options.overrides);
     o.scenario = run->scenario;
@@ -116,7 +121,7 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
       if (eq == std::string::npos) throw InputError("--vary: expected PARAM=V1,V2,... (e.g. decay=0.005,0.01,0.02)");
       coordinate::runSensitivity(run->world, o, run->vary.substr(0, eq), parseList(run->vary.substr(eq + 1)),
                                  sweepSeeds);
-    } else if (!run->sweep.empty()) {
+    } else if (sweep->count() > 0) {
       const int seeds = sweepSeeds;
       coordinate::runSweep(run->world, o, parseList(run->sweep), seeds);
     } else {

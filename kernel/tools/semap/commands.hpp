@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -22,6 +23,19 @@ struct GlobalOptions {
 
 /// The root seed when --seed is not given.
 constexpr uint64_t kDefaultSeed = 1;
+
+/// A finite number > 0. CLI::PositiveNumber lets "nan" through (every
+/// comparison with NaN is false) and prints its range as 300 digits.
+inline CLI::Validator finitePositive() {
+  return CLI::Validator(
+      [](std::string& text) {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v) || !(v > 0))
+          return "'" + text + "' is not a finite number > 0";
+        return std::string();
+      },
+      "NUMBER > 0");
+}
 
 /// Prints "seed: N" to stderr: every run says its root seed.
 void announceSeed(const GlobalOptions& options);

@@ -3,6 +3,8 @@
 // Exit codes (docs/exit-codes.md): 0 success, 1 bad input (a file, a config
 // value), 2 bad usage (command line), 3 plugin refused or failed, 4 internal error.
 
+#include <cerrno>
+#include <cstdlib>
 #include <iostream>
 
 #include "commands.hpp"
@@ -32,9 +34,13 @@ int main(int argc, char** argv) {
                                     "root random seed, printed in every run (default " +
                                         std::to_string(cli::kDefaultSeed) + ")")
                         ->check(CLI::Validator(
-                            [](std::string& text) {  // CLI11 would wrap -1 to 2^64 - 1
-                              return text.find('-') == std::string::npos ? std::string()
-                                                                         : "the seed must be a whole number >= 0";
+                            [](std::string& text) {  // CLI11 would wrap -1 to 2^64 - 1 and cap 2^70
+                              const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+                              if (!digits) return std::string("the seed must be a whole number >= 0");
+                              errno = 0;
+                              (void)std::strtoull(text.c_str(), nullptr, 10);
+                              return errno == ERANGE ? std::string("the seed must be at most 18446744073709551615 (2^64 - 1)")
+                                                     : std::string();
                             },
                             ""));
   app.add_option("--config", options.configFile, "run configuration (TOML)")->check(CLI::ExistingFile);

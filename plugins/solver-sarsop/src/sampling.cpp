@@ -88,6 +88,7 @@ void SarsopEngine::trial(const pomdp::Stopwatch& clock, double timeLimit) {
         chosen = e;
       }
     }
+    if (chosen == nullptr) break;  // every score NaN: nothing to compare, stop the trial here
     const BeliefNode& here = tree_.node(node);
     const double immediate = br.reward + here.irValue;
     const int child = chosen->child;

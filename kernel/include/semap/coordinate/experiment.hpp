@@ -58,6 +58,7 @@ struct PreparedWorld {
   std::vector<PartitionPolicy> partitions;
   std::vector<SolveInfo> solves;
   std::vector<std::string> inputHashes;  ///< "file: fnv1a" for every file read
+  std::string partitioner;               ///< the plugin that made the partitions, or "explicit" (the world's own)
 };
 
 /// Loads `worldPath` (InputError with every diagnostic on bad input),

@@ -22,15 +22,17 @@ struct PluginSelection {
   std::string name;          ///< plugin name, e.g. "sarsop"
   ParamSet values;           ///< the values given (checked against the plugin's manifest); defaults not filled in
   SourceLocation location;   ///< where `name` was set (file:line:col), or empty for the default
+};
 
-  /// A command-line choice (--solver, --backend, --inference) over the
-  /// config's: an empty `plugin` keeps the config's; another plugin drops the
-  /// values, which were given for the config's plugin.
-  void choose(const std::string& plugin) {
-    if (plugin.empty() || plugin == name) return;
-    name = plugin;
-    values = ParamSet{};
-  }
+/// Plugins chosen by a command's own flag (--solver, --backend, --inference,
+/// --partitioner), empty = the config's. A flag wins over the config file and
+/// over `--set section.name`; when it names another plugin than the file, the
+/// file's values for that section's plugin are dropped (they were given for
+/// the other plugin) while `--set` values are checked against the flag's.
+struct PluginChoices {
+  std::string solver;
+  std::string inference;
+  std::string partitioner;
 };
 
 /// The general keys of the [solver] section, common to every solver (the
@@ -49,7 +51,7 @@ struct RunConfig {
   std::string source;           ///< the file it was read from ("" = defaults and overrides only)
 
   /// Defaults (sarsop, exact, rooms) with `overrides` ("section.key=value") applied.
-  static RunConfig fromOverrides(const std::vector<std::string>& overrides);
+  static RunConfig fromOverrides(const std::vector<std::string>& overrides, const PluginChoices& choices = {});
 
   /// The termination condition from [solver] timeout, precision, max_iterations.
   pomdp::Termination termination() const;
@@ -69,12 +71,14 @@ struct RunConfig {
 
 /// Reads `path` (TOML) and applies `overrides`. Throws InputError carrying
 /// every diagnostic (file:line:col, the source line, a caret, the hint).
-RunConfig loadRunConfig(const std::string& path, const std::vector<std::string>& overrides = {});
+RunConfig loadRunConfig(const std::string& path, const std::vector<std::string>& overrides = {},
+                        const PluginChoices& choices = {});
 /// As loadRunConfig, from text; `sourceName` is used in diagnostics.
 RunConfig parseRunConfig(const std::string& text, const std::string& sourceName,
-                         const std::vector<std::string>& overrides = {});
-/// loadRunConfig(path) when `path` is not empty, else RunConfig::fromOverrides:
-/// what a command with --config and --set calls.
-RunConfig runConfigFor(const std::string& path, const std::vector<std::string>& overrides);
+                         const std::vector<std::string>& overrides = {}, const PluginChoices& choices = {});
+/// loadRunConfig(path) when `path` is not empty, else the defaults with the
+/// overrides: what a command with --config, --set and plugin flags calls.
+RunConfig runConfigFor(const std::string& path, const std::vector<std::string>& overrides,
+                       const PluginChoices& choices = {});
 
 }  // namespace semap

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,16 @@ struct InformationRewardFactor {
   /// rewards[c](s): reward of commit choice c in flat state s.
   std::vector<Vector> rewards;
 };
+
+/// The largest value |R|max / (1 - discount) a model may reach. Beyond it
+/// the solvers' sums and differences of values overflow to inf and NaN
+/// (rewards of 1e307 crashed SARSOP); 1e150 leaves room for products of two
+/// values. Model::validate and FactoredModel::validate refuse larger ones.
+constexpr double kMaxValueMagnitude = 1e150;
+
+/// "rewards up to ... give values up to ..." when largestReward / (1 -
+/// discount) exceeds kMaxValueMagnitude; nothing when it does not.
+std::optional<std::string> valueRangeProblem(double largestReward, double discount);
 
 /// A POMDP over enumerated states, actions and observations.
 /// T[a](s, s') = p(s'|s,a); O[a](s', o) = p(o|s',a); R(s, a) the domain reward.
@@ -51,8 +62,9 @@ struct Model {
   bool hasInformationRewards() const { return !informationRewards.empty(); }
 
   /// Checks sizes, that every row of T and O sums to 1 within `tolerance`, the
-  /// discount in [0,1) and the initial belief; throws ModelError naming the
-  /// action, state and sum of the first bad row.
+  /// discount in [0,1), rewards whose values stay within kMaxValueMagnitude,
+  /// and the initial belief; throws ModelError naming the action, state and
+  /// sum of the first bad row.
   void validate(double tolerance = 1e-6) const;
 
   /// min over (s,a) of the domain reward plus the worst IR choices (null = 0).

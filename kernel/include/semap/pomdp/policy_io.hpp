@@ -27,8 +27,10 @@ void writePolicy(const Policy& policy, std::ostream& out, const std::string& mod
 /// writePolicy to a file; throws InputError naming the file if it cannot be written.
 void writePolicyFile(const Policy& policy, const std::string& path, const std::string& modelName = "");
 /// Parses `.policy` XML text; errors are InputError with `source:line:col`.
-Policy parsePolicy(const std::string& text, const std::string& sourceName);
+/// `modelName`, when given, receives the Policy element's model attribute
+/// ("" when it has none).
+Policy parsePolicy(const std::string& text, const std::string& sourceName, std::string* modelName = nullptr);
 /// Reads a `.policy` file.
-Policy readPolicyFile(const std::string& path);
+Policy readPolicyFile(const std::string& path, std::string* modelName = nullptr);
 
 }  // namespace semap::pomdp
