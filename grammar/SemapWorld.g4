@@ -7,6 +7,8 @@
 // world::WorldModel.
 grammar SemapWorld;
 
+tokens { UNCLOSED_KNOWLEDGE }
+
 file : statement* EOF ;
 
 statement
@@ -125,9 +127,14 @@ unit : ID | '%' | 'per' ( ID | 'step' ) ;
 // ---- lexer ------------------------------------------------------------------
 
 // knowledge { ...ProbLog clauses, passed through verbatim... }
-KNOWLEDGE : 'knowledge' [ \t\r\n]* BRACED ;
-UNCLOSED_KNOWLEDGE : 'knowledge' [ \t\r\n]* '{' ( BRACED | ~[{}] )* ;
-fragment BRACED : '{' ( BRACED | ~[{}] )* '}' ;
+// The rule matches `knowledge {`; the lexer (WorldLexer in
+// kernel/src/dsl/parse.cpp) then reads the ProbLog text up to the matching
+// '}' the way ProbLog reads it: a brace inside a % or /* */ comment, a quoted
+// atom '...', a string "..." or `...` (with their escapes) or a character
+// code 0'c does not count, and the braces of ProbLog terms ({a}) balance. The
+// token holds the whole block; a block never closed is UNCLOSED_KNOWLEDGE,
+// to the end of the file.
+KNOWLEDGE : 'knowledge' [ \t\r\n]* '{' ;
 
 NUMBER : '-'? DIGITS ( '.' DIGITS )? ( [eE] [+-]? DIGITS )? | '-'? '.' DIGITS ;
 fragment DIGITS : [0-9]+ ;

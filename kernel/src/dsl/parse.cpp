@@ -43,6 +43,102 @@ std::string describeTokenType(const antlr4::dfa::Vocabulary& vocabulary, size_t 
   return symbolic;
 }
 
+/// The generated lexer, which matches `knowledge {` only; this reads the
+/// ProbLog text that follows up to the matching '}' the way ProbLog reads it
+/// (comments, quoted atoms, strings and 0'c character codes hide braces), so
+/// the token holds the whole block (UNCLOSED_KNOWLEDGE when it never closes).
+class WorldLexer : public semap_dsl_gen::SemapWorldLexer {
+ public:
+  using SemapWorldLexer::SemapWorldLexer;
+
+  /// Where a quote or comment that ran to the end of the file was opened (line 0: none).
+  struct Open {
+    size_t line = 0, column = 0;
+    std::string what;
+  };
+  Open unclosed;
+
+  antlr4::Token* emit() override {
+    if (type == KNOWLEDGE) readKnowledge();
+    return SemapWorldLexer::emit();
+  }
+
+ private:
+  static constexpr size_t kEof = antlr4::IntStream::EOF;
+
+  size_t la(ssize_t k) { return _input->LA(k); }
+  void next() { getInterpreter<antlr4::atn::LexerATNSimulator>()->consume(_input); }
+  void opened(const std::string& what) {
+    unclosed = {getLine(), getCharPositionInLine() + 1, what};
+  }
+
+  void readKnowledge() {
+    int depth = 1;
+    size_t prev = '{';
+    for (;;) {
+      size_t c = la(1);
+      if (c == kEof) break;
+      if (c == '%') {
+        while (la(1) != kEof && la(1) != '\n') next();
+        prev = ' ';
+        continue;
+      }
+      if (c == '/' && la(2) == '*') {
+        opened("the comment '/*'");
+        next();
+        next();
+        while (la(1) != kEof && !(la(1) == '*' && la(2) == '/')) next();
+        if (la(1) == kEof) return setUnclosed();
+        next();
+        next();
+        unclosed = {};
+        prev = ' ';
+        continue;
+      }
+      if (c == '\'' || c == '"' || c == '`') {
+        opened(c == '\'' ? "the quoted atom" : "the string");
+        next();
+        for (;;) {
+          size_t q = la(1);
+          if (q == kEof) return setUnclosed();
+          next();
+          if (q == '\\') {
+            if (la(1) == 'x') {  // \x41\: hex digits, then an optional backslash
+              next();
+              while (la(1) < 0x80 && std::isxdigit(static_cast<int>(la(1)))) next();
+              if (la(1) == '\\') next();
+            } else if (la(1) != kEof) {
+              next();
+            }
+          } else if (q == c) {
+            if (la(1) != c) break;
+            next();  // a doubled quote stands for itself
+          }
+        }
+        unclosed = {};
+        prev = c;
+        continue;
+      }
+      const bool alnum = prev < 0x80 && (std::isalnum(static_cast<int>(prev)) || prev == '_');
+      if (c == '0' && la(2) == '\'' && !alnum) {  // 0'c: the character code of c
+        next();
+        next();
+        size_t ch = la(1);
+        if (ch == '\\' || (ch == '\'' && la(2) == '\'')) next();
+        if (la(1) != kEof) next();
+        prev = '0';
+        continue;
+      }
+      next();
+      prev = c;
+      if (c == '{') ++depth;
+      if (c == '}' && --depth == 0) return;
+    }
+    setUnclosed();
+  }
+  void setUnclosed() { type = semap_dsl_gen::SemapWorldParser::UNCLOSED_KNOWLEDGE; }
+};
+
 class CollectingListener : public antlr4::BaseErrorListener {
  public:
   CollectingListener(const SourceBuffer& source, DiagnosticSink& sink) : source_(source), sink_(sink) {}
@@ -146,7 +242,8 @@ bool broken(antlr4::tree::ParseTree* tree) {
 
 class Builder {
  public:
-  Builder(const SourceBuffer& source, DiagnosticSink& sink) : source_(source), sink_(sink) {}
+  Builder(const SourceBuffer& source, DiagnosticSink& sink, WorldLexer::Open unclosed = {})
+      : source_(source), sink_(sink), unclosed_(std::move(unclosed)) {}
 
   SourceLocation at(antlr4::Token* tok) const {
     SourceLocation loc{source_.name(), 0, 0, 1};
@@ -364,7 +461,11 @@ class Builder {
       if (c->UNCLOSED_KNOWLEDGE()) {
         SourceLocation brace = loc;
         brace.column = std::max(1, brace.column - 1);
-        sink_.error(brace, "this knowledge block is never closed", "end it with '}' (braces inside must balance)");
+        std::string hint = "end it with '}' (braces inside must balance)";
+        if (unclosed_.line > 0)
+          hint = unclosed_.what + " opened at " + std::to_string(unclosed_.line) + ":" +
+                 std::to_string(unclosed_.column) + " is not closed, so the block's '}' is inside it";
+        sink_.error(brace, "this knowledge block is never closed", hint);
         f.syntaxErrors = true;
         return;
       }
@@ -411,6 +512,7 @@ class Builder {
  private:
   const SourceBuffer& source_;
   DiagnosticSink& sink_;
+  WorldLexer::Open unclosed_;
 };
 
 }  // namespace
@@ -444,7 +546,7 @@ ParseResult parse(const SourceBuffer& source, DiagnosticSink& sink) {
     result.file.syntaxErrors = true;
     return result;
   }
-  semap_dsl_gen::SemapWorldLexer lexer(&input);
+  WorldLexer lexer(&input);
   CollectingListener listener(source, sink);
   lexer.removeErrorListeners();
   lexer.addErrorListener(&listener);
@@ -453,7 +555,7 @@ ParseResult parse(const SourceBuffer& source, DiagnosticSink& sink) {
   parser.removeErrorListeners();
   parser.addErrorListener(&listener);
   P::FileContext* tree = parser.file();
-  Builder builder(source, sink);
+  Builder builder(source, sink, lexer.unclosed);
   for (auto* st : tree->statement()) {
     if (broken(st)) {
       // rooms in a broken room block still declare their placements' names
