@@ -2,9 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "semap/dsl/loader.hpp"
+#include "semap/logic/engine.hpp"
 
 namespace {
 
@@ -299,6 +304,28 @@ TEST(WorldSensor, NoisyOrLawAndErrorFactor) {
   EXPECT_NEAR(s.probabilityYes(1.0, 2.0, 2.0), 0.2, 1e-12) << "never below the false-positive rate";
   EXPECT_DOUBLE_EQ(s.probabilityYesAbsent(2.0), 0.2);
   EXPECT_DOUBLE_EQ(s.probabilityYesAbsent(20.0), 1.0);
+}
+
+TEST(DslLineEnds, LoneCarriageReturnsEndLines) {
+  // old Mac text: every line ends with a CR alone
+  const std::string text =
+      "room kitchen {\r  placement table at (1, 1)\r}\rplacement chair in kitchn at (2, 2)\rknowledge {\r  a.\r"
+      "  nan::b.\r}\robject cup volume 1 l\r";
+  DiagnosticSink sink;
+  loadWorldFromString(text, "cr.world", sink);
+  ASSERT_EQ(sink.errorCount(), 2u) << sink.renderToString();
+  EXPECT_EQ(sink.diagnostics()[0].location.str(), "cr.world:4:20") << sink.renderToString();
+  EXPECT_EQ(sink.diagnostics()[1].location.str(), "cr.world:7:3") << sink.renderToString();
+  // the quoted source line is that line alone
+  EXPECT_NE(sink.renderToString().find("\n  placement chair in kitchn at (2, 2)\n"), std::string::npos) << sink.renderToString();
+}
+
+TEST(DslLineEnds, TheProblogReaderEndsLinesAtLoneCarriageReturns) {
+  semap::logic::Program program;
+  DiagnosticSink sink;
+  program.loadString("a.\r% a comment\rb(.\r", sink, "cr.pl");
+  ASSERT_EQ(sink.errorCount(), 1u) << sink.renderToString();
+  EXPECT_EQ(sink.diagnostics()[0].location.line, 3) << sink.renderToString();
 }
 
 }  // namespace

@@ -15,8 +15,10 @@ std::string SourceLocation::str() const {
 
 SourceBuffer::SourceBuffer(std::string name, std::string text) : name_(std::move(name)), text_(std::move(text)) {
   lineStarts_.push_back(0);
+  // a line ends at LF, CR LF, or a lone CR (old Mac text)
   for (size_t i = 0; i < text_.size(); ++i)
-    if (text_[i] == '\n') lineStarts_.push_back(i + 1);
+    if (text_[i] == '\n' || (text_[i] == '\r' && (i + 1 == text_.size() || text_[i + 1] != '\n')))
+      lineStarts_.push_back(i + 1);
 }
 
 std::shared_ptr<const SourceBuffer> SourceBuffer::fromFile(const std::string& path) {
@@ -42,9 +44,8 @@ std::shared_ptr<const SourceBuffer> SourceBuffer::fromFile(const std::string& pa
 std::string SourceBuffer::line(int line) const {
   if (line < 1 || static_cast<size_t>(line) > lineStarts_.size()) return {};
   size_t begin = lineStarts_[line - 1];
-  size_t end = text_.find('\n', begin);
+  size_t end = text_.find_first_of("\r\n", begin);
   if (end == std::string::npos) end = text_.size();
-  if (end > begin && text_[end - 1] == '\r') --end;
   return text_.substr(begin, end - begin);
 }
 

@@ -515,6 +515,15 @@ class Builder {
   WorldLexer::Open unclosed_;
 };
 
+/// The text with every lone CR (old Mac line ends) made a LF, so that ANTLR,
+/// which counts lines at LF only, gives the right lines; the length is kept.
+std::string lineFeeds(const std::string& text) {
+  std::string out = text;
+  for (size_t i = 0; i < out.size(); ++i)
+    if (out[i] == '\r' && (i + 1 == out.size() || out[i + 1] != '\n')) out[i] = '\n';
+  return out;
+}
+
 }  // namespace
 
 ParseResult parse(const SourceBuffer& source, DiagnosticSink& sink) {
@@ -522,7 +531,7 @@ ParseResult parse(const SourceBuffer& source, DiagnosticSink& sink) {
   result.file.path = source.name();
   antlr4::ANTLRInputStream input;
   try {
-    input.load(source.text());
+    input.load(lineFeeds(source.text()));
   } catch (const std::exception&) {
     // the runtime decodes UTF-8 and throws on invalid bytes
     size_t line = 1, col = 1, i = 0;
@@ -534,7 +543,7 @@ ParseResult parse(const SourceBuffer& source, DiagnosticSink& sink) {
       bool ok = n > 0 && i + n <= t.size();
       for (size_t k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(t[i + k]) >> 6) == 0x2;
       if (!ok) break;
-      if (c == '\n') {
+      if (c == '\n' || (c == '\r' && (i + 1 == t.size() || t[i + 1] != '\n'))) {
         ++line;
         col = 1;
       } else {

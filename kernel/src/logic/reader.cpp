@@ -81,7 +81,8 @@ class Lexer {
     if (i_ >= s_.size()) return;
     unsigned char c = static_cast<unsigned char>(s_[i_]);
     ++i_;
-    if (c == '\n') {
+    // a line ends at LF, CR LF or a lone CR (old Mac text)
+    if (c == '\n' || (c == '\r' && peek() != '\n')) {
       ++line_;
       col_ = 1;
     } else if ((c & 0xC0) != 0x80) {
@@ -100,7 +101,7 @@ class Lexer {
         advance();
         any = true;
       } else if (c == '%') {
-        while (i_ < s_.size() && peek() != '\n') advance();
+        while (i_ < s_.size() && peek() != '\n' && peek() != '\r') advance();
         any = true;
       } else if (c == '/' && peek(1) == '*') {
         int l = line_, co = col_;
