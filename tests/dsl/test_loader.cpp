@@ -306,6 +306,22 @@ TEST(WorldSensor, NoisyOrLawAndErrorFactor) {
   EXPECT_DOUBLE_EQ(s.probabilityYesAbsent(20.0), 1.0);
 }
 
+TEST(DslImports, MissingImportHintWhenTheWorldPathHasNoFolder) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("semap_impmiss_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "equipment.world") << "robot { perceive cost 0.1 }\n";
+  std::ofstream(dir / "impmiss.world") << "import \"equipmnt.world\"\n";
+  const fs::path before = fs::current_path();
+  fs::current_path(dir);
+  DiagnosticSink sink;
+  loadWorld("impmiss.world", sink);  // run from the file's folder: no folder in the path
+  fs::current_path(before);
+  fs::remove_all(dir);
+  ASSERT_FALSE(sink.diagnostics().empty());
+  EXPECT_EQ(sink.diagnostics()[0].hint, "did you mean 'equipment.world'?") << sink.renderToString();
+}
+
 TEST(DslLineEnds, LoneCarriageReturnsEndLines) {
   // old Mac text: every line ends with a CR alone
   const std::string text =

@@ -56,8 +56,10 @@ class Loader {
       std::error_code ec;
       std::vector<std::string> siblings;
       fs::path wanted = candidates.front();
-      if (fs::is_directory(wanted.parent_path(), ec))
-        for (const auto& e : fs::directory_iterator(wanted.parent_path(), ec))
+      // "impmiss.world" run from its own folder: the folder is the current one
+      const fs::path folder = wanted.parent_path().empty() ? fs::path(".") : wanted.parent_path();
+      if (fs::is_directory(folder, ec))
+        for (const auto& e : fs::directory_iterator(folder, ec))
           if (e.path().extension() == ".world") siblings.push_back(e.path().filename().string());
       std::string guess = closestMatch(wanted.filename().string(), siblings);
       if (!guess.empty()) hint = "did you mean '" + (fs::path(imp.path).parent_path() / guess).string() + "'?";
