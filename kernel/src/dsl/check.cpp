@@ -10,8 +10,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
+
+#include "semap/logic/engine.hpp"
 
 namespace semap::dsl {
 namespace {
@@ -693,6 +696,7 @@ class Checker {
   }
 
   void knowledge() {
+    std::optional<logic::Program> program;  // one for every block, as the compiler reads them
     for (const auto* f : in_.files)
       for (const auto& k : f->knowledge) {
         // a light check: the clauses (comments and strings aside) must end with '.'
@@ -722,9 +726,18 @@ class Checker {
             ++col;
           }
         }
-        if (!code.empty() && code.back() != '.')
+        if (!code.empty() && code.back() != '.') {
           error({k.loc.file, lastLine, lastCol, 1}, "the last ProbLog clause of this knowledge block does not end with '.'",
                 "end every clause with a full stop");
+        } else {
+          // read by the logic engine as the compiler will (logic_bridge.cpp), so that what it
+          // refuses (a syntax error, a probability nan or outside [0, 1]) is refused here, at its place
+          std::string padded(static_cast<size_t>(std::max(0, k.loc.line - 1)), '\n');
+          padded.append(static_cast<size_t>(std::max(0, k.loc.column - 1)), ' ');
+          padded += k.text;
+          if (!program) program.emplace();
+          program->loadString(padded, sink_, k.loc.file);
+        }
         w_.knowledge.push_back({k.text, k.loc});
       }
   }

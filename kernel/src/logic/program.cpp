@@ -50,6 +50,16 @@ struct Program::Impl {
     switch (store.tag(t)) {
       case TermTag::Int: return static_cast<double>(store.intValue(t));
       case TermTag::Float: return store.floatValue(t);
+      case TermTag::Atom: {  // the arithmetic constants of the evaluator (builtins.cpp), but random
+        const std::string& f = store.symbolName(store.name(t));
+        if (f == "pi") return M_PI;
+        if (f == "e") return M_E;
+        if (f == "inf" || f == "infinite") return INFINITY;
+        if (f == "nan") return NAN;
+        if (f == "epsilon") return 2.220446049250313e-16;
+        if (f == "max_tagged_integer") return static_cast<double>((int64_t(1) << 60) - 1);
+        return std::nullopt;
+      }
       case TermTag::Compound: {
         const std::string& f = store.symbolName(store.name(t));
         if (store.arity(t) == 1 && f == "-") {
@@ -264,13 +274,16 @@ struct Program::Impl {
         if (!checkHead(h, loc, sink, library)) return;
         auto v = constant(p);
         if (v) {
-          if (*v < 0 || *v > 1 + 1e-12) {
+          if (!(*v >= 0 && *v <= 1 + 1e-12)) {  // NaN too
             sink.error(loc, "the probability " + formatFloat(*v) + " of '" + store.str(h) +
-                                "' is not in [0, 1] (InvalidValue)");
+                                "' is not " + (std::isfinite(*v) ? "in [0, 1]" : "a finite number in [0, 1]") +
+                                " (InvalidValue)");
             return;
           }
           sum += *v;
-        } else if (store.tag(p) != TermTag::Var && !store.callable(p)) {
+        } else if ((store.tag(p) != TermTag::Var && !store.callable(p)) ||
+                   (store.tag(p) == TermTag::Atom && store.symbolName(store.name(p)) != "random")) {
+          // a string, or an atom that is no arithmetic constant (foo::a.)
           sink.error(loc, "'" + store.str(p) + "' is not a probability (InvalidValue)");
           return;
         } else {
