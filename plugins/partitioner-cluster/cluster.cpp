@@ -17,27 +17,15 @@ class ClusterPartitioner : public semap::Partitioner {
     return {"cluster", semap::Category::Partitioner, "1.0",
             "clusters placements by travel distance under a bound on placements/states per partition"};
   }
-  std::vector<semap::ParamSpec> parameters() const override {
-    return {
-        semap::ParamSpec::integer("max_placements", 4, 1, 64, "at most this many placements (waypoints) per partition"),
-        semap::ParamSpec::integer("max_states", 0, 0, 1e15,
-                                  "if > 0, at most this many flat states n*(n+1)^objects per partition"),
-        semap::ParamSpec::real("max_link_distance", 0, 0, 1e6,
-                               "never merge clusters farther apart than this (metres); 0 = no limit"),
-        semap::ParamSpec::choice("linkage", "average", {"average", "single", "complete"},
-                                 "distance between two clusters: mean, least or greatest travel distance"),
-    };
-  }
+  std::vector<semap::ParamSpec> parameters() const override { return semap::world::clusterParameters(); }
   std::vector<semap::world::Partition> partition(const semap::world::WorldModel& world) override {
     semap::world::ClusterOptions options;
     if (params_.has("max_placements")) options.maxPlacements = static_cast<int>(params_.getInt("max_placements"));
     if (params_.has("max_states")) options.maxStates = params_.getInt("max_states");
     if (params_.has("max_link_distance")) options.maxLinkDistance = params_.getReal("max_link_distance");
     if (params_.has("linkage")) options.linkage = params_.getString("linkage");
-    if (options.maxStates > 0 && semap::world::partitionStateCount(1, static_cast<int>(world.objects.size())) > options.maxStates)
-      throw semap::InputError("cluster: max_states = " + std::to_string(options.maxStates) +
-                              " is below the states of a single placement (" +
-                              std::to_string(semap::world::partitionStateCount(1, static_cast<int>(world.objects.size()))) + ")");
+    if (auto problem = semap::world::checkClusterOptions(world, options))
+      throw semap::InputError("cluster: " + problem->message);
     return semap::world::partitionByClusters(world, options);
   }
 };

@@ -15,6 +15,8 @@
 #include <sstream>
 
 #include "semap/logic/engine.hpp"
+#include "semap/plugin/parameters.hpp"
+#include "semap/world/partitioning.hpp"
 
 namespace semap::dsl {
 namespace {
@@ -452,8 +454,9 @@ class Checker {
     if (by) {
       w_.partitioner = by->partitioner.text;
       w_.partitionerLocation = by->partitioner.loc;
-      static const std::map<std::string, std::vector<std::string>> bundled = {
-          {"rooms", {}}, {"whole", {}}, {"cluster", {"max_placements", "max_states", "max_link_distance", "linkage"}}};
+      // the parameters the bundled plugins declare (semap/world/partitioning.hpp)
+      static const std::map<std::string, std::vector<ParamSpec>> bundled = {
+          {"rooms", {}}, {"whole", {}}, {"cluster", world::clusterParameters()}};
       auto known = bundled.find(w_.partitioner);
       if (known == bundled.end()) {
         std::vector<std::string> names;
@@ -463,20 +466,52 @@ class Checker {
                       "'" + w_.partitioner + "' is not a bundled partitioner (rooms, cluster, whole); it must be installed as a plugin",
                       guess.empty() ? "" : "did you mean '" + guess + "'?");
       }
+      std::map<std::string, ParamValue> values;
+      std::map<std::string, SourceLocation> valueLocs;
+      bool valid = true;
       for (const auto& param : by->params) {
         if (w_.partitionerParameters.count(param.name.text)) {
           error(param.name.loc, "parameter '" + param.name.text + "' is given twice");
+          valid = false;
           continue;
         }
-        if (known != bundled.end() &&
-            std::find(known->second.begin(), known->second.end(), param.name.text) == known->second.end()) {
-          std::string hint = known->second.empty() ? "partitioner '" + w_.partitioner + "' takes no parameters"
-                                                   : didYouMean(param.name.text, known->second);
-          if (hint.empty()) hint = "its parameters: " + join(known->second);
-          error(param.name.loc, "partitioner '" + w_.partitioner + "' has no parameter '" + param.name.text + "'", hint);
-          continue;
+        if (known != bundled.end()) {
+          std::vector<std::string> declared;
+          for (const auto& spec : known->second) declared.push_back(spec.name);
+          auto spec = std::find_if(known->second.begin(), known->second.end(),
+                                   [&](const ParamSpec& x) { return x.name == param.name.text; });
+          if (spec == known->second.end()) {
+            std::string hint = declared.empty() ? "partitioner '" + w_.partitioner + "' takes no parameters"
+                                                : didYouMean(param.name.text, declared);
+            if (hint.empty()) hint = "its parameters: " + join(declared);
+            error(param.name.loc, "partitioner '" + w_.partitioner + "' has no parameter '" + param.name.text + "'",
+                  hint);
+            valid = false;
+            continue;
+          }
+          // the value as the plugin will read it: type, range, choices
+          ParamValue v;
+          if (auto problem = parseParam(*spec, param.value, v)) {
+            error(param.valueLoc, "partitioner '" + w_.partitioner + "': " + *problem, spec->help);
+            valid = false;
+          } else {
+            values[param.name.text] = v;
+            valueLocs[param.name.text] = param.valueLoc;
+          }
         }
         w_.partitionerParameters[param.name.text] = param.value;
+      }
+      if (valid && w_.partitioner == "cluster") {
+        world::ClusterOptions o;
+        if (values.count("max_placements")) o.maxPlacements = static_cast<int>(std::get<int64_t>(values["max_placements"]));
+        if (values.count("max_states")) o.maxStates = std::get<int64_t>(values["max_states"]);
+        if (values.count("max_link_distance")) o.maxLinkDistance = std::get<double>(values["max_link_distance"]);
+        if (values.count("linkage")) o.linkage = std::get<std::string>(values["linkage"]);
+        if (auto problem = world::checkClusterOptions(w_, o))
+          error(valueLocs.count(problem->parameter) ? valueLocs[problem->parameter] : by->partitioner.loc,
+                "partitioner 'cluster': " + problem->message, "a partition holds at least one placement");
+        else
+          cluster_ = o;
       }
       if (!explicitParts.empty())
         error(explicitParts.front()->name.loc, "explicit partitions and 'partitions by " + w_.partitioner + "' cannot both be given",
@@ -907,6 +942,7 @@ class Checker {
   DiagnosticSink& sink_;
   const LoadOptions& options_;
   WorldModel w_;
+  std::optional<world::ClusterOptions> cluster_;  ///< the cluster options, when valid
   std::set<std::string> broken_;
   std::map<std::string, int> roomIndex_, placementIndex_, objectIndex_;
   std::map<std::string, SourceLocation> roomWhere_, placementWhere_, objectWhere_;

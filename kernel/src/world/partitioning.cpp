@@ -36,6 +36,26 @@ long long partitionStateCount(int placements, int objects) {
   return states;
 }
 
+std::vector<ParamSpec> clusterParameters() {
+  return {
+      ParamSpec::integer("max_placements", 4, 1, 64, "at most this many placements (waypoints) per partition"),
+      ParamSpec::integer("max_states", 0, 0, 1e15, "if > 0, at most this many flat states n*(n+1)^objects per partition"),
+      ParamSpec::real("max_link_distance", 0, 0, 1e6,
+                      "never merge clusters farther apart than this (metres); 0 = no limit"),
+      ParamSpec::choice("linkage", "average", {"average", "single", "complete"},
+                        "distance between two clusters: mean, least or greatest travel distance"),
+  };
+}
+
+std::optional<ParameterProblem> checkClusterOptions(const WorldModel& world, const ClusterOptions& options) {
+  const long long single = partitionStateCount(1, static_cast<int>(world.objects.size()));
+  if (options.maxStates > 0 && single > options.maxStates)
+    return ParameterProblem{"max_states", "max_states = " + std::to_string(options.maxStates) +
+                                              " is below the states of a single placement (" + std::to_string(single) +
+                                              " with " + std::to_string(world.objects.size()) + " objects)"};
+  return std::nullopt;
+}
+
 namespace {
 
 using Cluster = std::vector<int>;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "semap/plugin/parameters.hpp"
 #include "semap/world/world_model.hpp"
 
 namespace semap::world {
@@ -37,6 +38,21 @@ struct ClusterOptions {
 /// neighbour). Deterministic. Names: a room's name when the cluster is
 /// exactly that room, room_1/room_2 for parts of a split room, a+b for merged ones.
 std::vector<Partition> partitionByClusters(const WorldModel& world, const ClusterOptions& options = {});
+
+/// The parameters of the cluster partitioner: the cluster plugin declares
+/// these, and `semap check` validates a world's `with ...` values against them.
+std::vector<ParamSpec> clusterParameters();
+
+/// A value a partitioner refuses: the parameter and why.
+struct ParameterProblem {
+  std::string parameter;
+  std::string message;
+};
+
+/// Why `options` (already within clusterParameters()' ranges) cannot
+/// partition `world`: max_states below the states of a single placement;
+/// nullopt if they can. The cluster plugin refuses the same.
+std::optional<ParameterProblem> checkClusterOptions(const WorldModel& world, const ClusterOptions& options);
 
 /// Number of flat POMDP states of a partition of n placements with `objects`
 /// objects: n * (n+1)^objects (saturating at LLONG_MAX).
