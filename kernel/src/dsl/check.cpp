@@ -84,7 +84,10 @@ class Checker {
     discount();
     knowledge();
     scenarios();
-    if (!in_.syntaxErrors) reachability();
+    if (!in_.syntaxErrors) {
+      reachability();
+      objectsToFind();
+    }
     return std::move(w_);
   }
 
@@ -775,6 +778,39 @@ class Checker {
         }
         w_.knowledge.push_back({k.text, k.loc});
       }
+  }
+
+  /// The compiler builds one POMDP per partition, observing the objects that
+  /// may be there: a world without objects, or a partition that no object may
+  /// be in, cannot be compiled.
+  void objectsToFind() {
+    if (w_.objects.empty()) {
+      const ast::File& main = *in_.main;
+      SourceLocation loc = main.worldNames.empty() ? SourceLocation{main.path, 0, 0, 1} : main.worldNames[0].loc;
+      error(loc, "world '" + w_.name + "' has no objects: there is nothing to look for",
+            "declare at least one, e.g. 'object mug kind mug volume 0.3 l'");
+      return;
+    }
+    if (sink_.hasErrors()) return;  // the partitions may not be known
+    std::vector<world::Partition> parts = w_.partitions;
+    if (parts.empty() && w_.partitioner == "rooms") {
+      parts = world::partitionByRooms(w_);
+      for (auto& p : parts)
+        if (roomIndex_.count(p.name)) p.location = w_.rooms[roomIndex_[p.name]].location;
+    } else if (parts.empty() && w_.partitioner == "cluster" && cluster_) {
+      parts = world::partitionByClusters(w_, *cluster_);
+      for (auto& p : parts) p.location = w_.partitionerLocation;
+    }
+    for (const auto& p : parts) {
+      bool any = false;
+      for (const auto& o : w_.objects)
+        for (int q : o.placements)
+          any = any || std::find(p.placements.begin(), p.placements.end(), q) != p.placements.end();
+      if (!any)
+        error(p.location, "no object may be in partition '" + p.name + "' (" +
+                              joinQuoted(names(p.placements)) + "): its POMDP would observe nothing",
+              "let an object be there (its 'only at'/'only in'), or put these placements in another partition");
+    }
   }
 
   void scenarios() {
