@@ -537,6 +537,32 @@ const std::vector<std::string>& sensitivityParameters() {
   return names;
 }
 
+namespace {
+
+/// Refuses a --vary value that the world file could not hold: the DSL's
+/// limits on the setting it replaces (kernel/src/dsl/check.cpp).
+void checkVaryValue(const std::string& parameter, double x) {
+  std::ostringstream v;
+  v << x;
+  const std::string what = "--vary " + parameter + ": " + v.str();
+  const bool probability = parameter == "false_positive" || parameter == "detection";
+  if (!std::isfinite(x)) throw InputError(what + " is not a finite number");
+  if (probability && (x < 0 || x > 1))
+    throw InputError(what + " is not a probability: it must lie in [0, 1], as the sensor's '" +
+                     std::string(parameter == "detection" ? "detection" : "false positive") + "' in a world file");
+  if (parameter == "budget" && (x < 1 || x > 1e9 || x != std::floor(x)))
+    throw InputError(what + " is not a whole number of steps in [1, 10^9]");
+  if (parameter == "reference_volume" && (x <= 0 || x > 1e6))
+    throw InputError(what + " is not a volume in (0, 10^6] litres, as the sensor's 'reference volume'");
+  if (parameter == "commit_reward" && (x <= 0 || x > 1e12))
+    throw InputError(what + " is not a positive reward (at most 10^12), as the objective's 'commit reward'");
+  if ((parameter == "decay" || parameter == "move_cost") && (x < 0 || x > 1e12))
+    throw InputError(what + " must lie in [0, 10^12], as the " +
+                     std::string(parameter == "decay" ? "belief's 'decay'" : "robot's 'move cost'") + " in a world file");
+}
+
+}  // namespace
+
 std::vector<SweepPoint> runSensitivity(const std::string& worldPath, const ExperimentOptions& options,
                                        const std::string& parameter, const std::vector<double>& values, int seeds) {
   const auto& names = sensitivityParameters();
@@ -546,6 +572,7 @@ std::vector<SweepPoint> runSensitivity(const std::string& worldPath, const Exper
     throw InputError("--vary: unknown parameter '" + parameter + "' (one of " + list + ")");
   }
   if (values.empty()) throw InputError("--vary needs at least one value");
+  for (double x : values) checkVaryValue(parameter, x);
   if (seeds < 1) throw InputError("the sensitivity sweep needs at least one seed");
   createGivenOutputFolder(options);
   std::vector<SweepPoint> points;
@@ -556,7 +583,6 @@ std::vector<SweepPoint> runSensitivity(const std::string& worldPath, const Exper
     const double x = values[v];
     ExperimentOptions o = options;
     if (parameter == "budget") {
-      if (x < 1) throw InputError("--vary budget: " + std::to_string(x) + " is below 1 step");
       o.episodeBudget = static_cast<int>(std::lround(x));
     } else {
       o.adjustWorld = [parameter, x](world::WorldModel& w) {
