@@ -10,8 +10,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
+
+#include "semap/logic/engine.hpp"
+#include "semap/plugin/parameters.hpp"
+#include "semap/world/partitioning.hpp"
 
 namespace semap::dsl {
 namespace {
@@ -79,7 +84,10 @@ class Checker {
     discount();
     knowledge();
     scenarios();
-    if (!in_.syntaxErrors) reachability();
+    if (!in_.syntaxErrors) {
+      reachability();
+      objectsToFind();
+    }
     return std::move(w_);
   }
 
@@ -449,8 +457,9 @@ class Checker {
     if (by) {
       w_.partitioner = by->partitioner.text;
       w_.partitionerLocation = by->partitioner.loc;
-      static const std::map<std::string, std::vector<std::string>> bundled = {
-          {"rooms", {}}, {"whole", {}}, {"cluster", {"max_placements", "max_states", "max_link_distance", "linkage"}}};
+      // the parameters the bundled plugins declare (semap/world/partitioning.hpp)
+      static const std::map<std::string, std::vector<ParamSpec>> bundled = {
+          {"rooms", {}}, {"whole", {}}, {"cluster", world::clusterParameters()}};
       auto known = bundled.find(w_.partitioner);
       if (known == bundled.end()) {
         std::vector<std::string> names;
@@ -460,20 +469,52 @@ class Checker {
                       "'" + w_.partitioner + "' is not a bundled partitioner (rooms, cluster, whole); it must be installed as a plugin",
                       guess.empty() ? "" : "did you mean '" + guess + "'?");
       }
+      std::map<std::string, ParamValue> values;
+      std::map<std::string, SourceLocation> valueLocs;
+      bool valid = true;
       for (const auto& param : by->params) {
         if (w_.partitionerParameters.count(param.name.text)) {
           error(param.name.loc, "parameter '" + param.name.text + "' is given twice");
+          valid = false;
           continue;
         }
-        if (known != bundled.end() &&
-            std::find(known->second.begin(), known->second.end(), param.name.text) == known->second.end()) {
-          std::string hint = known->second.empty() ? "partitioner '" + w_.partitioner + "' takes no parameters"
-                                                   : didYouMean(param.name.text, known->second);
-          if (hint.empty()) hint = "its parameters: " + join(known->second);
-          error(param.name.loc, "partitioner '" + w_.partitioner + "' has no parameter '" + param.name.text + "'", hint);
-          continue;
+        if (known != bundled.end()) {
+          std::vector<std::string> declared;
+          for (const auto& spec : known->second) declared.push_back(spec.name);
+          auto spec = std::find_if(known->second.begin(), known->second.end(),
+                                   [&](const ParamSpec& x) { return x.name == param.name.text; });
+          if (spec == known->second.end()) {
+            std::string hint = declared.empty() ? "partitioner '" + w_.partitioner + "' takes no parameters"
+                                                : didYouMean(param.name.text, declared);
+            if (hint.empty()) hint = "its parameters: " + join(declared);
+            error(param.name.loc, "partitioner '" + w_.partitioner + "' has no parameter '" + param.name.text + "'",
+                  hint);
+            valid = false;
+            continue;
+          }
+          // the value as the plugin will read it: type, range, choices
+          ParamValue v;
+          if (auto problem = parseParam(*spec, param.value, v)) {
+            error(param.valueLoc, "partitioner '" + w_.partitioner + "': " + *problem, spec->help);
+            valid = false;
+          } else {
+            values[param.name.text] = v;
+            valueLocs[param.name.text] = param.valueLoc;
+          }
         }
         w_.partitionerParameters[param.name.text] = param.value;
+      }
+      if (valid && w_.partitioner == "cluster") {
+        world::ClusterOptions o;
+        if (values.count("max_placements")) o.maxPlacements = static_cast<int>(std::get<int64_t>(values["max_placements"]));
+        if (values.count("max_states")) o.maxStates = std::get<int64_t>(values["max_states"]);
+        if (values.count("max_link_distance")) o.maxLinkDistance = std::get<double>(values["max_link_distance"]);
+        if (values.count("linkage")) o.linkage = std::get<std::string>(values["linkage"]);
+        if (auto problem = world::checkClusterOptions(w_, o))
+          error(valueLocs.count(problem->parameter) ? valueLocs[problem->parameter] : by->partitioner.loc,
+                "partitioner 'cluster': " + problem->message, "a partition holds at least one placement");
+        else
+          cluster_ = o;
       }
       if (!explicitParts.empty())
         error(explicitParts.front()->name.loc, "explicit partitions and 'partitions by " + w_.partitioner + "' cannot both be given",
@@ -693,6 +734,7 @@ class Checker {
   }
 
   void knowledge() {
+    std::optional<logic::Program> program;  // one for every block, as the compiler reads them
     for (const auto* f : in_.files)
       for (const auto& k : f->knowledge) {
         // a light check: the clauses (comments and strings aside) must end with '.'
@@ -722,11 +764,53 @@ class Checker {
             ++col;
           }
         }
-        if (!code.empty() && code.back() != '.')
+        if (!code.empty() && code.back() != '.') {
           error({k.loc.file, lastLine, lastCol, 1}, "the last ProbLog clause of this knowledge block does not end with '.'",
                 "end every clause with a full stop");
+        } else {
+          // read by the logic engine as the compiler will (logic_bridge.cpp), so that what it
+          // refuses (a syntax error, a probability nan or outside [0, 1]) is refused here, at its place
+          std::string padded(static_cast<size_t>(std::max(0, k.loc.line - 1)), '\n');
+          padded.append(static_cast<size_t>(std::max(0, k.loc.column - 1)), ' ');
+          padded += k.text;
+          if (!program) program.emplace();
+          program->loadString(padded, sink_, k.loc.file);
+        }
         w_.knowledge.push_back({k.text, k.loc});
       }
+  }
+
+  /// The compiler builds one POMDP per partition, observing the objects that
+  /// may be there: a world without objects, or a partition that no object may
+  /// be in, cannot be compiled.
+  void objectsToFind() {
+    if (w_.objects.empty()) {
+      const ast::File& main = *in_.main;
+      SourceLocation loc = main.worldNames.empty() ? SourceLocation{main.path, 0, 0, 1} : main.worldNames[0].loc;
+      error(loc, "world '" + w_.name + "' has no objects: there is nothing to look for",
+            "declare at least one, e.g. 'object mug kind mug volume 0.3 l'");
+      return;
+    }
+    if (sink_.hasErrors()) return;  // the partitions may not be known
+    std::vector<world::Partition> parts = w_.partitions;
+    if (parts.empty() && w_.partitioner == "rooms") {
+      parts = world::partitionByRooms(w_);
+      for (auto& p : parts)
+        if (roomIndex_.count(p.name)) p.location = w_.rooms[roomIndex_[p.name]].location;
+    } else if (parts.empty() && w_.partitioner == "cluster" && cluster_) {
+      parts = world::partitionByClusters(w_, *cluster_);
+      for (auto& p : parts) p.location = w_.partitionerLocation;
+    }
+    for (const auto& p : parts) {
+      bool any = false;
+      for (const auto& o : w_.objects)
+        for (int q : o.placements)
+          any = any || std::find(p.placements.begin(), p.placements.end(), q) != p.placements.end();
+      if (!any)
+        error(p.location, "no object may be in partition '" + p.name + "' (" +
+                              joinQuoted(names(p.placements)) + "): its POMDP would observe nothing",
+              "let an object be there (its 'only at'/'only in'), or put these placements in another partition");
+    }
   }
 
   void scenarios() {
@@ -894,6 +978,7 @@ class Checker {
   DiagnosticSink& sink_;
   const LoadOptions& options_;
   WorldModel w_;
+  std::optional<world::ClusterOptions> cluster_;  ///< the cluster options, when valid
   std::set<std::string> broken_;
   std::map<std::string, int> roomIndex_, placementIndex_, objectIndex_;
   std::map<std::string, SourceLocation> roomWhere_, placementWhere_, objectWhere_;
