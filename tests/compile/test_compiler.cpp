@@ -208,6 +208,19 @@ TEST(Compiler, EveryPlacementInExactlyOnePartition) {
   EXPECT_EQ(compile::makePartitions(w).size(), 2u);
 }
 
+TEST(Compiler, AnOverridingPartitionerTakesTheGivenValues) {
+  auto w = smallHouse();
+  w.partitions = {{"all", {0, 1, 2}, {}}};
+  EXPECT_EQ(compile::makePartitions(w).size(), 1u) << "the world's own";
+  // a run config's [partitioner] name = "cluster", max_placements = 1
+  ParamSet values;
+  values.set("max_placements", ParamValue(int64_t{1}));
+  const auto parts = compile::makePartitions(w, "cluster", values);
+  EXPECT_EQ(parts.size(), 3u) << "one placement each";
+  for (const auto& p : parts) EXPECT_EQ(p.placements.size(), 1u) << p.name;
+  EXPECT_LT(compile::makePartitions(w, "cluster").size(), 3u) << "without the value, the plugin's default";
+}
+
 TEST(Compiler, StopValueIsTheDiscountedBestCommitOfDoingNothing) {
   auto w = smallHouse();
   w.discount = 0.9;

@@ -123,6 +123,16 @@ TEST(Pomdpx, ErrorsNameTheLine) {
   }
   EXPECT_THROW(parsePomdpx("<pomdpx><Discount>2</Discount></pomdpx>", "d"), InputError);
   EXPECT_THROW(parsePomdpx("<pomdpx>", "d"), InputError);
+  // a value named twice: an observation "obs-left" that could not be told apart
+  std::string twice = text;
+  twice.replace(twice.find("<ValueEnum>u v</ValueEnum>"), 26, "<ValueEnum>u u</ValueEnum>");
+  try {
+    parsePomdpx(twice, "twice.pomdpx");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("twice.pomdpx:3:", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'u' is named twice"), std::string::npos) << e.what();
+  }
 }
 
 // readModelFile: one reader for both formats, chosen by extension or content.

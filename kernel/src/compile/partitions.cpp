@@ -8,7 +8,8 @@
 
 namespace semap::compile {
 
-std::vector<world::Partition> makePartitions(const world::WorldModel& world, const std::string& partitionerOverride) {
+std::vector<world::Partition> makePartitions(const world::WorldModel& world, const std::string& partitionerOverride,
+                                             const ParamSet& overrideValues) {
   std::vector<world::Partition> parts;
   std::string pluginName;
   if (!world.partitions.empty() && partitionerOverride.empty()) {
@@ -35,6 +36,8 @@ std::vector<world::Partition> makePartitions(const world::WorldModel& world, con
           throw InputError(world.partitionerLocation.str() + ": error: partitioner parameter '" + key + "': " + *err);
         params.set(key, value);
       }
+    } else {
+      for (const auto& [key, value] : overrideValues.values()) params.set(key, value);
     }
     partitioner->configure(params);
     parts = partitioner->partition(world);

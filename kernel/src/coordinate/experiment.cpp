@@ -250,7 +250,7 @@ PreparedWorld prepareWorld(const std::string& worldPath, const ExperimentOptions
   // The run configuration's partitioner wins over the world's only when it was set (--config/--set).
   const bool configured = !options.config.partitioner.location.file.empty();
   const std::vector<world::Partition> parts =
-      compile::makePartitions(w, configured ? options.config.partitioner.name : std::string());
+      compile::makePartitions(w, configured ? options.config.partitioner.name : std::string(), options.config.partitioner.values);
   prepared.partitioner = configured ? options.config.partitioner.name
                                     : (w.partitions.empty() ? w.partitioner : std::string("explicit"));
 

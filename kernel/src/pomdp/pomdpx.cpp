@@ -490,6 +490,11 @@ class PomdpxReader {
     if (const Element* en = v.child("ValueEnum")) {
       auto w = words(en->text);
       if (w.empty()) fail(*en, "<ValueEnum> is empty");
+      std::vector<std::string> sorted = w;
+      std::sort(sorted.begin(), sorted.end());
+      auto twice = std::adjacent_find(sorted.begin(), sorted.end());
+      if (twice != sorted.end())
+        fail(*en, "the value '" + *twice + "' is named twice in <ValueEnum> (names must differ, as in .pomdp)");
       return w;
     }
     if (const Element* nv = v.child("NumValues")) {

@@ -80,7 +80,7 @@ nlohmann::json partitionJson(const compile::CompiledPartition& p, const world::W
 /// the run config's when it names one, else the world's own.
 std::vector<world::Partition> partitionsFor(const world::WorldModel& world, const RunConfig& config) {
   const bool configured = !config.partitioner.location.file.empty();
-  return compile::makePartitions(world, configured ? config.partitioner.name : std::string());
+  return compile::makePartitions(world, configured ? config.partitioner.name : std::string(), config.partitioner.values);
 }
 
 int runCompile(const CompileOptions& o, const GlobalOptions& options) {

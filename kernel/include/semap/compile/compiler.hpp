@@ -116,10 +116,13 @@ struct CompiledPartition {
 };
 
 /// The partitions of a world: its explicit ones when it declares some, else
-/// those of the partitioner plugin it names (or `partitionerOverride`),
-/// configured from the world's `with` parameters. Checked: every placement in
-/// exactly one partition (ModelError otherwise).
-std::vector<world::Partition> makePartitions(const world::WorldModel& world, const std::string& partitionerOverride = {});
+/// those of the partitioner plugin it names, configured from the world's
+/// `with` parameters. A `partitionerOverride` (a run config's or a command's
+/// choice) replaces both, configured from `overrideValues` (the run config's
+/// [partitioner] values, already checked against the plugin's manifest).
+/// Checked: every placement in exactly one partition (ModelError otherwise).
+std::vector<world::Partition> makePartitions(const world::WorldModel& world, const std::string& partitionerOverride = {},
+                                             const ParamSet& overrideValues = {});
 
 /// Sizes of a partition's model without building it (for `semap stats`).
 struct PartitionSize {
