@@ -111,6 +111,20 @@ Grounder::Num Grounder::evalCompound(SymbolId name, uint32_t arity, const Num* a
     if (!x.isInt) fail("TypeError", "'" + f + "' needs integers");
     return x.i;
   };
+  // Integers are 64-bit (ProbLog2's are unbounded): a result that does not
+  // fit is an error, never a wrapped value.
+  auto overflow = [&]() -> Num {
+    fail("EvaluationError", "integer overflow in '" + f + "/" + std::to_string(arity) +
+                                "' (integers are 64-bit: -9223372036854775808..9223372036854775807)");
+  };
+  // A float's integer value (after rounding by `f`): an error when it is not
+  // finite or out of the 64-bit range.
+  auto toInt = [&](double v) -> Num {
+    if (!std::isfinite(v))
+      fail("EvaluationError", "'" + f + "' of the non-finite float " + formatFloat(v) + " has no integer value");
+    if (v >= 9223372036854775808.0 || v < -9223372036854775808.0) return overflow();
+    return I(static_cast<int64_t>(v));
+  };
   if (arity == 0) {
     if (f == "pi") return F(M_PI);
     if (f == "e") return F(M_E);
@@ -123,9 +137,17 @@ Grounder::Num Grounder::evalCompound(SymbolId name, uint32_t arity, const Num* a
   }
   if (arity == 1) {
     const Num& x = a[0];
-    if (f == "-") return x.isInt ? I(-x.i) : F(-x.f);
+    if (f == "-") {
+      if (!x.isInt) return F(-x.f);
+      if (x.i == INT64_MIN) return overflow();
+      return I(-x.i);
+    }
     if (f == "+") return x;
-    if (f == "abs") return x.isInt ? I(x.i < 0 ? -x.i : x.i) : F(std::fabs(x.f));
+    if (f == "abs") {
+      if (!x.isInt) return F(std::fabs(x.f));
+      if (x.i == INT64_MIN) return overflow();
+      return I(x.i < 0 ? -x.i : x.i);
+    }
     if (f == "sign") return x.isInt ? I((x.i > 0) - (x.i < 0)) : F((x.f > 0) - (x.f < 0));
     if (f == "sqrt") return F(std::sqrt(x.value()));
     if (f == "exp") return F(std::exp(x.value()));
@@ -144,46 +166,69 @@ Grounder::Num Grounder::evalCompound(SymbolId name, uint32_t arity, const Num* a
     if (f == "cosh") return F(std::cosh(x.value()));
     if (f == "tanh") return F(std::tanh(x.value()));
     if (f == "float") return F(x.value());
-    if (f == "integer") return x.isInt ? x : I(static_cast<int64_t>(std::llround(x.f)));
-    if (f == "round") return x.isInt ? x : I(static_cast<int64_t>(std::llround(x.f)));
-    if (f == "truncate") return x.isInt ? x : I(static_cast<int64_t>(std::trunc(x.f)));
-    if (f == "floor") return x.isInt ? x : I(static_cast<int64_t>(std::floor(x.f)));
-    if (f == "ceiling" || f == "ceil") return x.isInt ? x : I(static_cast<int64_t>(std::ceil(x.f)));
+    if (f == "integer") return x.isInt ? x : toInt(std::round(x.f));
+    if (f == "round") return x.isInt ? x : toInt(std::round(x.f));
+    if (f == "truncate") return x.isInt ? x : toInt(std::trunc(x.f));
+    if (f == "floor") return x.isInt ? x : toInt(std::floor(x.f));
+    if (f == "ceiling" || f == "ceil") return x.isInt ? x : toInt(std::ceil(x.f));
     if (f == "float_integer_part") return F(std::trunc(x.value()));
     if (f == "float_fractional_part") return F(x.value() - std::trunc(x.value()));
     if (f == "\\") return I(~needInt(x));
-    if (f == "msb") return I(63 - __builtin_clzll(static_cast<unsigned long long>(needInt(x))));
+    if (f == "msb") {
+      if (needInt(x) <= 0) fail("EvaluationError", "msb of a non-positive integer");
+      return I(63 - __builtin_clzll(static_cast<unsigned long long>(x.i)));
+    }
     fail("TypeError", "'" + f + "/1' is not an arithmetic function");
   }
   if (arity == 2) {
     const Num &x = a[0], &y = a[1];
     const bool ints = x.isInt && y.isInt;
-    if (f == "+") return ints ? I(x.i + y.i) : F(x.value() + y.value());
-    if (f == "-") return ints ? I(x.i - y.i) : F(x.value() - y.value());
-    if (f == "*") return ints ? I(x.i * y.i) : F(x.value() * y.value());
+    int64_t r = 0;
+    if (f == "+") {
+      if (!ints) return F(x.value() + y.value());
+      return __builtin_add_overflow(x.i, y.i, &r) ? overflow() : I(r);
+    }
+    if (f == "-") {
+      if (!ints) return F(x.value() - y.value());
+      return __builtin_sub_overflow(x.i, y.i, &r) ? overflow() : I(r);
+    }
+    if (f == "*") {
+      if (!ints) return F(x.value() * y.value());
+      return __builtin_mul_overflow(x.i, y.i, &r) ? overflow() : I(r);
+    }
     if (f == "/") {
       if (y.value() == 0) fail("EvaluationError", "division by zero");
       return F(x.value() / y.value());
     }
     if (f == "//") {
       if (needInt(y) == 0) fail("EvaluationError", "division by zero");
-      return I(needInt(x) / y.i);
+      if (needInt(x) == INT64_MIN && y.i == -1) return overflow();
+      return I(x.i / y.i);
     }
     if (f == "mod") {
       int64_t m = needInt(y);
       if (m == 0) fail("EvaluationError", "modulo by zero");
-      int64_t r = needInt(x) % m;
-      if (r != 0 && ((r < 0) != (m < 0))) r += m;
-      return I(r);
+      if (m == -1) {
+        needInt(x);
+        return I(0);  // also for INT64_MIN, where % traps
+      }
+      int64_t q = needInt(x) % m;
+      if (q != 0 && ((q < 0) != (m < 0))) q += m;
+      return I(q);
     }
     if (f == "rem") {
       if (needInt(y) == 0) fail("EvaluationError", "division by zero");
+      if (y.i == -1) {
+        needInt(x);
+        return I(0);
+      }
       return I(needInt(x) % y.i);
     }
     if (f == "div") {
       int64_t m = needInt(y);
       if (m == 0) fail("EvaluationError", "division by zero");
-      int64_t q = needInt(x) / m;
+      if (needInt(x) == INT64_MIN && m == -1) return overflow();
+      int64_t q = x.i / m;
       if ((x.i % m != 0) && ((x.i < 0) != (m < 0))) --q;
       return I(q);
     }
@@ -191,28 +236,44 @@ Grounder::Num Grounder::evalCompound(SymbolId name, uint32_t arity, const Num* a
     if (f == "max") return (x.value() >= y.value()) ? x : y;
     if (f == "**" || f == "^") {
       if (ints && y.i >= 0) {
-        int64_t r = 1;
-        for (int64_t k = 0; k < y.i; ++k) r *= x.i;
-        return I(r);
+        // by squaring: a squared base that overflows means the result does
+        int64_t result = 1, base = x.i;
+        for (int64_t e = y.i; e > 0;) {
+          if ((e & 1) && __builtin_mul_overflow(result, base, &result)) return overflow();
+          e >>= 1;
+          if (e > 0 && __builtin_mul_overflow(base, base, &base)) return overflow();
+        }
+        return I(result);
       }
+      if (x.value() == 0 && y.value() < 0) fail("EvaluationError", "division by zero (0 to a negative power)");
       return F(std::pow(x.value(), y.value()));
     }
     if (f == "atan2" || f == "atan") return F(std::atan2(x.value(), y.value()));
-    if (f == ">>") return I(needInt(x) >> needInt(y));
-    if (f == "<<") return I(needInt(x) << needInt(y));
+    if (f == ">>" || f == "<<") {
+      const int64_t v = needInt(x), s = needInt(y);
+      if (s < 0) fail("EvaluationError", "negative shift count in '" + f + "'");
+      if (f == ">>") return I(s >= 64 ? (v < 0 ? -1 : 0) : (v >> s));
+      if (v == 0) return I(0);
+      if (s >= 64 || v > (INT64_MAX >> s) || v < (INT64_MIN >> s)) return overflow();
+      return I(static_cast<int64_t>(static_cast<uint64_t>(v) << s));
+    }
     if (f == "/\\") return I(needInt(x) & needInt(y));
     if (f == "\\/") return I(needInt(x) | needInt(y));
     if (f == "xor") return I(needInt(x) ^ needInt(y));
     if (f == "log") return F(std::log(y.value()) / std::log(x.value()));
     if (f == "copysign") return F(std::copysign(x.value(), y.value()));
     if (f == "gcd") {
-      int64_t p = std::llabs(needInt(x)), q = std::llabs(needInt(y));
+      auto mag = [](int64_t v) {
+        return v < 0 ? uint64_t(0) - static_cast<uint64_t>(v) : static_cast<uint64_t>(v);
+      };
+      uint64_t p = mag(needInt(x)), q = mag(needInt(y));
       while (q) {
-        int64_t r = p % q;
+        uint64_t t = p % q;
         p = q;
-        q = r;
+        q = t;
       }
-      return I(p);
+      if (p > static_cast<uint64_t>(INT64_MAX)) return overflow();
+      return I(static_cast<int64_t>(p));
     }
     fail("TypeError", "'" + f + "/2' is not an arithmetic function");
   }
@@ -418,8 +479,7 @@ int Grounder::aggregate(const Goal& g) {
         Num acc{true, 0, 0};
         for (TermId v : vs) {
           Num x = evalT(v, nullptr);
-          if (acc.isInt && x.isInt) acc.i += x.i;
-          else acc = Num{false, 0, acc.value() + x.value()};
+          acc = evalCompound(st_.sPlus, 2, std::vector<Num>{acc, x}.data());
         }
         if (opName == "avg") acc = Num{false, 0, acc.value() / static_cast<double>(vs.size())};
         res = acc.isInt ? st_.integer(acc.i) : st_.floating(acc.f);
@@ -609,6 +669,7 @@ int Grounder::callBuiltin(uint32_t h, SymbolId name, uint32_t arity, const Goal&
       if (heap_[x].tag != REF) {
         Num v = eval(x);
         if (!v.isInt || v.i < 0) fail("TypeError", "succ/2 needs a natural number");
+        if (v.i == INT64_MAX) fail("EvaluationError", "integer overflow in 'succ/2'");
         return proceed(unify(y, numCell(Num{true, v.i + 1, 0})), next, m);
       }
       Num v = eval(y);
@@ -888,8 +949,14 @@ int Grounder::callBuiltin(uint32_t h, SymbolId name, uint32_t arity, const Goal&
     }
     case bNumlist: {
       Num lo = eval(A(0)), hi = eval(A(1));
+      if (!lo.isInt || !hi.isInt) fail("TypeError", "numlist/3 needs integers");
       std::vector<uint32_t> items;
-      for (int64_t v = lo.i; v <= hi.i; ++v) items.push_back(newGT(st_.integer(v)));
+      if (lo.i <= hi.i && static_cast<uint64_t>(hi.i) - static_cast<uint64_t>(lo.i) >= options_.maxAnswers)
+        fail("GroundingError", "numlist/3 of more than " + std::to_string(options_.maxAnswers) + " numbers");
+      for (int64_t v = lo.i; lo.i <= hi.i; ++v) {
+        items.push_back(newGT(st_.integer(v)));
+        if (v == hi.i) break;
+      }
       return proceed(unify(A(2), makeList(items)), next, m);
     }
     case bNthList: return proceed(false, next, m);

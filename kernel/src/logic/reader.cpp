@@ -4,6 +4,8 @@
 #include "semap/logic/reader.hpp"
 
 #include <cctype>
+#include <cerrno>
+#include <cstdint>
 #include <cmath>
 #include <cstdlib>
 #include <unordered_map>
@@ -23,6 +25,7 @@ struct Token {
   double fval = 0;
   int line = 1, col = 1;
   bool layoutBefore = false;
+  bool onlyNegated = false;  // Int 2^63: readable only as -9223372036854775808
 };
 
 struct ParseError {
@@ -301,9 +304,9 @@ class Lexer {
           digits += peek();
           advance();
         }
-        t.kind = Tok::Int;
-        t.ival = static_cast<int64_t>(std::strtoull(digits.c_str(), nullptr, base));
-        return true;
+        errno = 0;
+        unsigned long long v = std::strtoull(digits.c_str(), nullptr, base);
+        return integer(t, v, errno == ERANGE, (base == 16 ? "0x" : base == 8 ? "0o" : "0b") + digits);
       }
     }
     while (std::isdigit(static_cast<unsigned char>(peek())) || peek() == '_') {
@@ -339,15 +342,30 @@ class Lexer {
       t.kind = Tok::Float;
       t.fval = std::strtod(digits.c_str(), nullptr);
     } else {
-      t.kind = Tok::Int;
       errno = 0;
-      long long v = std::strtoll(digits.c_str(), nullptr, 10);
-      if (errno == ERANGE) {
-        t.kind = Tok::Float;
-        t.fval = std::strtod(digits.c_str(), nullptr);
-      } else {
-        t.ival = v;
-      }
+      unsigned long long v = std::strtoull(digits.c_str(), nullptr, 10);
+      return integer(t, v, errno == ERANGE, digits);
+    }
+    return true;
+  }
+  // An integer literal of value v (`range`: it does not fit 64 bits unsigned).
+  // Integers are 64-bit: beyond that the literal is an error, not a float or a
+  // wrapped value (ProbLog2's are unbounded). 2^63 is accepted only after a
+  // minus sign (the parser checks).
+  bool integer(Token& t, unsigned long long v, bool range, const std::string& text) {
+    constexpr unsigned long long kMinMagnitude = 9223372036854775808ULL;  // 2^63
+    if (range || v > kMinMagnitude) {
+      fail(t.line, t.col,
+           "the integer " + text +
+               " is out of range (integers are 64-bit: -9223372036854775808..9223372036854775807)");
+      return false;
+    }
+    t.kind = Tok::Int;
+    if (v == kMinMagnitude) {
+      t.ival = INT64_MIN;
+      t.onlyNegated = true;
+    } else {
+      t.ival = static_cast<int64_t>(v);
     }
     return true;
   }
@@ -437,7 +455,13 @@ class Parser {
     const Token& k = cur();
     prec = 0;
     switch (k.kind) {
-      case Tok::Int: ++i_; return st_.integer(k.ival);
+      case Tok::Int:
+        if (k.onlyNegated)
+          throw ParseError{k.line, k.col,
+                           "the integer 9223372036854775808 is out of range (integers are 64-bit: "
+                           "-9223372036854775808..9223372036854775807)"};
+        ++i_;
+        return st_.integer(k.ival);
       case Tok::Float: ++i_; return st_.floating(k.fval);
       case Tok::Var: ++i_; return variable(k.text);
       case Tok::Str: ++i_; return st_.string(k.text);
@@ -505,7 +529,8 @@ class Parser {
             (cur().kind == Tok::Int || cur().kind == Tok::Float)) {
           const Token& n = cur();
           ++i_;
-          return n.kind == Tok::Int ? st_.integer(-n.ival) : st_.floating(-n.fval);
+          if (n.kind == Tok::Int) return st_.integer(n.onlyNegated ? INT64_MIN : -n.ival);
+          return st_.floating(-n.fval);
         }
         if (bare) {
           if (const OpDef* op = prefixOp(name)) {
