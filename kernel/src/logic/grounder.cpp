@@ -275,8 +275,10 @@ void Grounder::collect(uint32_t goal, const std::function<void(size_t from)>& on
   });
   const size_t gm = goals_.size();
   int32_t k = pushGoal(kCallback, cb, -1);
-  int32_t g = pushGoal(goal, newBarrier(), k);
+  const uint32_t barrier = newBarrier();
+  int32_t g = pushGoal(goal, barrier, k);
   const Mark m = mark();
+  const BarrierScope scope(*this, barrier);
   solve(g);
   undo(m);
   goals_.resize(gm);
@@ -304,6 +306,7 @@ int Grounder::solve(int32_t gi) {
     if (name == st_.sTrue) return solve(g.next);
     if (name == st_.sFail || name == st_.sFalse) return -1;
     if (name == st_.sCut) {
+      checkCut(g.barrier);
       int r = solve(g.next);
       if (r != -1) return r;
       return static_cast<int>(g.barrier);
@@ -328,7 +331,9 @@ int Grounder::solve(int32_t gi) {
     return ifThenElse(argOf(h, 0), argOf(h, 1), newGT(st_.atom(st_.sFail)), g.barrier, g.next);
   }
   if (arity == 1 && (name == st_.sNot || name == st_.sNot2)) return negation(argOf(h, 0), g.next);
-  if ((name == sCallN_ && arity >= 1) || (name == sOnce_ && arity == 1)) {
+  if (name == sOnce_ && arity == 1)  // once(G) is (G -> true ; fail)
+    return ifThenElse(argOf(h, 0), newGT(st_.trueAtom()), newGT(st_.atom(st_.sFail)), g.barrier, g.next);
+  if (name == sCallN_ && arity >= 1) {
     uint32_t goal = deref(argOf(h, 0));
     if (arity > 1) {
       SymbolId gn;
@@ -342,6 +347,7 @@ int Grounder::solve(int32_t gi) {
     }
     const uint32_t b = newBarrier();
     const size_t gm = goals_.size();
+    const BarrierScope scope(*this, b);
     int r = solve(pushGoal(goal, b, g.next));
     goals_.resize(gm);
     return r == static_cast<int>(b) ? -1 : r;
@@ -351,12 +357,32 @@ int Grounder::solve(int32_t gi) {
   return callUser(h, name, arity, g.next);
 }
 
+void Grounder::checkCut(uint32_t barrier) {
+  for (auto it = barrierLits_.rbegin(); it != barrierLits_.rend(); ++it) {
+    if (it->first != barrier) continue;
+    if (lits_.size() > it->second)
+      fail("ProbabilisticCut",
+           "a cut (!) after probabilistic goals: the alternatives it removes differ from world to world, "
+           "so semap refuses it rather than give a wrong probability; write the clause with \\+ "
+           "(or use library(cut))");
+    return;
+  }
+}
+
+// (C -> T ; E) in each possible world: T after the first solution of C, else
+// E. When C's first solution is deterministic it is the first in every world:
+// commit to it. Otherwise see probabilisticIfThenElse.
 int Grounder::ifThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint32_t barrier, int32_t next) {
   const uint32_t stop = newBarrier();
-  bool found = false;
+  bool found = false, probabilistic = false;
   int result = -1;
+  const size_t from = lits_.size();
   const auto cb = static_cast<uint32_t>(callbacks_.size());
-  callbacks_.push_back([&, then, barrier, next]() {
+  callbacks_.push_back([&, then, barrier, next, from]() {
+    if (lits_.size() > from) {
+      probabilistic = true;
+      return static_cast<int>(stop);
+    }
     found = true;
     const size_t gm = goals_.size();
     result = solve(pushGoal(then, barrier, next));
@@ -365,12 +391,63 @@ int Grounder::ifThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint3
   });
   const size_t gm = goals_.size();
   int32_t k = pushGoal(kCallback, cb, -1);
-  int r = solve(pushGoal(cond, newBarrier(), k));
+  const uint32_t condBarrier = newBarrier();
+  int r;
+  {
+    const BarrierScope scope(*this, condBarrier);
+    r = solve(pushGoal(cond, condBarrier, k));
+  }
   goals_.resize(gm);
   callbacks_.pop_back();
   if (found) return result;
+  if (probabilistic) return probabilisticIfThenElse(cond, then, otherwise, barrier, next);
   if (r != -1 && r != static_cast<int>(stop)) return r;
   r = solve(pushGoal(otherwise, barrier, next));
+  goals_.resize(gm);
+  return r;
+}
+
+// A condition whose first solution is probabilistic. When all its solutions
+// are the same instance, its first solution in a world is that instance
+// whenever any solution holds: (C, T ; \+ C, E) is exact. When they bind
+// variables differently, which one comes first depends on the world (and on
+// an order tabling does not keep): refused rather than answered wrongly.
+int Grounder::probabilisticIfThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint32_t barrier,
+                                      int32_t next) {
+  const auto depth = static_cast<uint32_t>(stack_.size());
+  const uint32_t savedFloor = consumeFloor_;
+  consumeFloor_ = kNone;
+  std::vector<std::vector<Lit>> solutions;
+  bool deterministic = false, same = true;
+  TermId instance = kNone;
+  collect(cond, [&](size_t from) {
+    const TermId t = toTerm(cond);
+    if (instance == kNone) instance = t;
+    else if (t != instance) same = false;
+    if (lits_.size() == from) deterministic = true;
+    else if (!deterministic) solutions.emplace_back(lits_.begin() + static_cast<long>(from), lits_.end());
+  });
+  const bool cyclic = consumeFloor_ != kNone && consumeFloor_ < depth;
+  consumeFloor_ = std::min(savedFloor, consumeFloor_);
+  if (cyclic)
+    fail("NegativeCycle", "the probabilistic condition '" + show(cond) + "' of -> or once/1 depends on itself");
+  if (!same)
+    fail("ProbabilisticCondition",
+         "the condition '" + show(cond) +
+             "' of ->, *-> or once/1 is probabilistic and its solutions bind its variables differently: which "
+             "one comes first differs from world to world, so semap refuses it rather than give a wrong "
+             "probability; write (C, Then ; \\+ C, Else) or use call/1");
+  if (instance == kNone) return solve(pushGoal(otherwise, barrier, next));  // cannot happen: C had a solution
+  const size_t gm = goals_.size();
+  const Lit holds = deterministic ? 1 : disjunction(solutions);
+  const Mark m = mark();
+  VarMap vm(st_.varCount(instance), kNone);
+  int r = -1;
+  if (unifyT(cond, instance, vm)) r = proceedLit(holds, pushGoal(then, barrier, next));
+  goals_.resize(gm);
+  undo(m);
+  if (r != -1 || holds == 1) return r;
+  r = proceedLit(-holds, pushGoal(otherwise, barrier, next));
   goals_.resize(gm);
   return r;
 }
@@ -658,7 +735,11 @@ void Grounder::runClauses(uint32_t t) {
       const size_t gm = goals_.size();
       int32_t k = pushGoal(kCallback, cb, -1);
       const uint32_t barrier = newBarrier();
-      int r = solve(pushGoal(body, barrier, k));
+      int r;
+      {
+        const BarrierScope scope(*this, barrier);
+        r = solve(pushGoal(body, barrier, k));
+      }
       goals_.resize(gm);
       callbacks_.pop_back();
       where_ = saved;

@@ -85,6 +85,18 @@ class Grounder {
   int solve(int32_t g);
   int32_t pushGoal(uint32_t term, uint32_t barrier, int32_t next);
   uint32_t newBarrier() { return ++barrierCounter_; }
+  /// While alive, a cut to `barrier` checks that no probabilistic literal was
+  /// pushed since (lits_ longer than at the scope's start).
+  struct BarrierScope {
+    Grounder& g;
+    BarrierScope(Grounder& grounder, uint32_t barrier) : g(grounder) {
+      g.barrierLits_.emplace_back(barrier, g.lits_.size());
+    }
+    ~BarrierScope() { g.barrierLits_.pop_back(); }
+    BarrierScope(const BarrierScope&) = delete;
+    BarrierScope& operator=(const BarrierScope&) = delete;
+  };
+  void checkCut(uint32_t barrier);
   /// Runs `goal` to exhaustion; for each solution calls onSolution with the
   /// literals it used (lits_[from..]). Bindings are undone afterwards.
   void collect(uint32_t goal, const std::function<void(size_t from)>& onSolution);
@@ -186,6 +198,7 @@ class Grounder {
   int selectWeighted(uint32_t id, uint32_t weights, uint32_t values, uint32_t value, uint32_t rest, int32_t next);
   int subquery(const Goal& g, uint32_t arity);
   int ifThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint32_t barrier, int32_t next);
+  int probabilisticIfThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint32_t barrier, int32_t next);
   int negation(uint32_t goal, int32_t next);
 
   TermStore& st_;
@@ -198,6 +211,7 @@ class Grounder {
   std::deque<Callback> callbacks_;  // deque: a running callback is never moved
   std::vector<Lit> lits_;
   uint32_t barrierCounter_ = 0;
+  std::vector<std::pair<uint32_t, size_t>> barrierLits_;  // live BarrierScopes
   size_t depth_ = 0;
 
   std::vector<Table> tables_;
