@@ -9,6 +9,11 @@
 
 namespace semap::logic {
 
+// Variables of stored terms (see Grounder::tooManyVariables) allowed for each
+// kAnswersPerVariable answers of GroundingOptions::maxAnswers (the programs of
+// ProbLog2's corpus and benchmarks store at most about 100 in all).
+constexpr uint64_t kAnswersPerVariable = 2;
+
 Grounder::Grounder(TermStore& store, Database& db, const GroundingOptions& options)
     : st_(store), db_(db), options_(options) {
   sCallN_ = st_.symbol("call");
@@ -25,6 +30,7 @@ Grounder::Grounder(TermStore& store, Database& db, const GroundingOptions& optio
   sGroup_ = st_.symbol("$group");
   sIfThen_ = st_.symbol("->");
   heap_.reserve(1 << 16);
+  varBudget_ = static_cast<uint64_t>(options_.maxAnswers) / kAnswersPerVariable;
   initBuiltins();
 }
 
@@ -182,9 +188,19 @@ TermId Grounder::toTermRec(uint32_t h, std::vector<uint32_t>& vars) {
   const Cell c = heap_[h];
   if (c.tag == GT) return c.a;
   if (c.tag == REF) {
-    for (size_t i = 0; i < vars.size(); ++i)
-      if (vars[i] == h) return st_.var(static_cast<uint32_t>(i));
+    constexpr size_t kLinear = 16;  // beyond, a map: a list of n fresh variables is not O(n^2)
+    if (vars.size() < kLinear) {
+      for (size_t i = 0; i < vars.size(); ++i)
+        if (vars[i] == h) return st_.var(static_cast<uint32_t>(i));
+    } else {
+      if (varSlots_.empty())
+        for (size_t i = 0; i < vars.size(); ++i) varSlots_.emplace(vars[i], static_cast<uint32_t>(i));
+      auto it = varSlots_.find(h);
+      if (it != varSlots_.end()) return st_.var(it->second);
+      varSlots_.emplace(h, static_cast<uint32_t>(vars.size()));
+    }
     vars.push_back(h);
+    ++varsStored_;
     return st_.var(static_cast<uint32_t>(vars.size() - 1));
   }
   TermId small[8];
@@ -202,6 +218,7 @@ TermId Grounder::toTerm(uint32_t h, std::vector<uint32_t>* vars) {
   std::vector<uint32_t> local;
   std::vector<uint32_t>& v = vars ? *vars : local;
   v.clear();
+  if (!varSlots_.empty()) varSlots_.clear();
   return toTermRec(h, v);
 }
 
@@ -586,6 +603,21 @@ Lit Grounder::choiceLiteral(const Clause& c, VarMap& vm) {
   return static_cast<Lit>(it->second[static_cast<size_t>(c.headIndex)] + 1);
 }
 
+// The answer limit alone misses recursion whose answers grow by unbound
+// variables (`member(a, L)` with L unbound tables [a|_], [_,a|_], ...): each
+// answer is a new stored term as long as the answers before it, so time and
+// memory grow with the square (or, re-read over fixpoint rounds, the cube) of
+// the answers, which stay few. Programs of ground atoms store few variables.
+void Grounder::tooManyVariables(std::string call, SymbolId name, uint32_t arity) {
+  if (call.size() > 120) call = call.substr(0, 120) + "...";
+  fail("GroundingError", "grounding stored more than " + std::to_string(varBudget_) +
+                             " variables (in tabled calls and answers, collected solutions), the last at " + call + " (predicate " +
+                             st_.symbolName(name) + "/" + std::to_string(arity) +
+                             "): the program may have infinitely many answers (a recursive clause that builds "
+                             "ever longer lists or terms of unbound variables); if it has not, raise the limit "
+                             "(semap prob --max-answers, which scales it)");
+}
+
 int Grounder::callUser(uint32_t h, SymbolId name, uint32_t arity, int32_t next) {
   const Predicate* p = findPredicate(name, arity);
   if (!p) {
@@ -597,6 +629,7 @@ int Grounder::callUser(uint32_t h, SymbolId name, uint32_t arity, int32_t next) 
     fail("CallStackError", "calls nest deeper than " + std::to_string(options_.maxDepth) +
                                " (unbounded recursion?)");
   }
+  if (varsStored_ > varBudget_) tooManyVariables(show(h), name, arity);
   struct DepthGuard {
     size_t& d;
     ~DepthGuard() { if (d > 0) --d; }
@@ -792,6 +825,7 @@ bool Grounder::addBody(uint32_t node, std::vector<Lit> lits, bool negative) {
 }
 
 void Grounder::record(uint32_t t, TermId answer, std::vector<Lit> body, bool negative) {
+  if (varsStored_ > varBudget_) tooManyVariables(st_.str(answer), st_.name(answer), st_.arity(answer));
   if (!normalize(body)) return;
   Table& table = tables_[t];
   auto it = table.answerIndex.find(answer);

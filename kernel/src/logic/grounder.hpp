@@ -97,6 +97,7 @@ class Grounder {
     BarrierScope& operator=(const BarrierScope&) = delete;
   };
   void checkCut(uint32_t barrier);
+  [[noreturn]] void tooManyVariables(std::string call, SymbolId name, uint32_t arity);
   /// Runs `goal` to exhaustion; for each solution calls onSolution with the
   /// literals it used (lits_[from..]). Bindings are undone afterwards.
   void collect(uint32_t goal, const std::function<void(size_t from)>& onSolution);
@@ -211,6 +212,12 @@ class Grounder {
   std::deque<Callback> callbacks_;  // deque: a running callback is never moved
   std::vector<Lit> lits_;
   uint32_t barrierCounter_ = 0;
+  // Variables of the calls and answers stored by tabling; beyond varBudget_ a
+  // GroundingError (see tooManyVariables).
+  uint64_t varsStored_ = 0;
+  uint64_t varBudget_ = 0;
+  // toTerm: variable cell -> number, once a term has many variables
+  std::unordered_map<uint32_t, uint32_t> varSlots_;
   std::vector<std::pair<uint32_t, size_t>> barrierLits_;  // live BarrierScopes
   size_t depth_ = 0;
 

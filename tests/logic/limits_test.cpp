@@ -1,0 +1,47 @@
+// The grounding limits on recursion whose answers grow by unbound variables:
+// the answer count stays small while time and memory grow with its square.
+
+#include <gtest/gtest.h>
+
+#include "corpus_util.hpp"
+
+namespace semap::logic {
+namespace {
+
+std::string groundingError(const std::string& text, size_t maxAnswers) {
+  Program p;
+  DiagnosticSink sink;
+  if (!p.loadString(text, sink, "l.pl")) return sink.renderToString();
+  GroundingOptions options;
+  options.maxAnswers = maxAnswers;
+  try {
+    p.ground(options);
+  } catch (const LogicError& e) {
+    return e.kind() + ": " + e.what();
+  }
+  return "none";
+}
+
+TEST(Limits, EverLongerListsOfVariablesStopAtTheLimit) {
+  // member(a, L) with L unbound tables [a|_], [_,a|_], ...; len(L, 2) tables
+  // len(_, _) with lists of every length. Both ran for minutes without output.
+  const std::string m = groundingError("q :- member(a, L), fail.\nquery(q).", 20000);
+  EXPECT_EQ(m.rfind("GroundingError: library:", 0), 0u) << m;
+  EXPECT_NE(m.find("grounding stored more than 10000 variables"), std::string::npos) << m;
+  EXPECT_NE(m.find("(predicate member/2)"), std::string::npos) << m;
+  EXPECT_NE(m.find("--max-answers"), std::string::npos) << m;
+  EXPECT_LT(m.size(), 800u);
+  const std::string l =
+      groundingError("len([],0).\nlen([_|T],N) :- len(T,M), N is M+1.\nq :- len(L,2).\nquery(q).", 20000);
+  EXPECT_EQ(l.rfind("GroundingError: l.pl:2:1: error: grounding stored more than 10000 variables", 0), 0u) << l;
+  EXPECT_NE(l.find("(predicate len/2)"), std::string::npos) << l;
+  // the same predicates on a short list of variables are fine (each call stores
+  // the rest of the list: n^2/2 variables for n)
+  EXPECT_EQ(groundingError("len([],0).\nlen([_|T],N) :- len(T,M), N is M+1.\n"
+                           "q :- length(L, 60), len(L, 60).\nquery(q).",
+                           20000),
+            "none");
+}
+
+}  // namespace
+}  // namespace semap::logic
