@@ -961,8 +961,21 @@ GroundProgram Grounder::run(GroundingStats& stats) {
     }
     std::vector<std::pair<TermId, Lit>> inst;
     instancesOf(target, inst, false);
-    if (inst.empty()) evidence_.push_back(EvidenceEntry{st_.str(target), -1, value});
-    for (auto& [term, lit] : inst) evidence_.push_back(EvidenceEntry{st_.str(term), lit, value});
+    // evidence against a deterministic atom holds in no world (ProbLog2's
+    // InconsistentEvidenceError); said here, where its clause and atom are known
+    auto inconsistent = [&](const std::string& atom, bool certainly) {
+      fail("InconsistentEvidenceError", "inconsistent evidence: '" + atom + "' is given as " +
+                                            (value ? "true" : "false") + " but is certainly " +
+                                            (certainly ? "true" : "false"));
+    };
+    if (inst.empty()) {
+      if (value) inconsistent(st_.str(target), false);
+      evidence_.push_back(EvidenceEntry{st_.str(target), -1, value});
+    }
+    for (auto& [term, lit] : inst) {
+      if (lit == 1 && !value) inconsistent(st_.str(term), true);
+      evidence_.push_back(EvidenceEntry{st_.str(term), lit, value});
+    }
   };
   for (TermId e : termsOf(st_.sEvidence, 1)) {
     where_ = locate(e);

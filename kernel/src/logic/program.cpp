@@ -256,6 +256,11 @@ struct Program::Impl {
           return;
         }
         TermId p = store.arg(alt, 0), h = store.arg(alt, 1);
+        if (store.tag(p) == TermTag::Compound && store.arity(p) == 1 && store.name(p) == store.symbol("t")) {
+          sink.error(loc, "learning parameters t(...) are not supported (semap does inference only): '" +
+                              store.str(alt) + "' (InvalidValue)");
+          return;
+        }
         bool neg = false;
         if (store.is(h, store.sNot, 1)) {
           neg = true;

@@ -1,0 +1,49 @@
+// Input errors that name their position and subject: learning syntax, and
+// evidence against what the program makes certain.
+
+#include <gtest/gtest.h>
+
+#include "corpus_util.hpp"
+
+namespace semap::logic {
+namespace {
+
+TEST(InputErrors, LearningParametersAreRefusedAtTheClause) {
+  for (const char* text : {"a.\nt(_)::b.\nquery(b).", "a.\nt(0.3)::b :- a.\nquery(b).", "a.\n0.2::c; t(_)::b.\n"}) {
+    Program p;
+    DiagnosticSink sink;
+    EXPECT_FALSE(p.loadString(text, sink, "t.pl")) << text;
+    const std::string e = sink.renderToString();
+    EXPECT_NE(e.find("t.pl:2:1"), std::string::npos) << e;
+    EXPECT_NE(e.find("learning parameters t(...) are not supported (semap does inference only)"), std::string::npos)
+        << e;
+  }
+}
+
+TEST(InputErrors, EvidenceAgainstADeterministicAtomNamesItAndItsClause) {
+  auto error = [](const std::string& text) -> std::string {
+    Program p;
+    DiagnosticSink sink;
+    if (!p.loadString(text, sink, "e.pl")) return sink.renderToString();
+    try {
+      p.ground();
+    } catch (const LogicError& e) {
+      return e.kind() + ": " + e.what();
+    }
+    return "none";
+  };
+  EXPECT_EQ(error("0.3::a.\nb.\nevidence(b,false).\nquery(a)."),
+            "InconsistentEvidenceError: e.pl:3:1: error: inconsistent evidence: 'b' is given as false but is "
+            "certainly true (InconsistentEvidenceError)");
+  EXPECT_EQ(error("0.3::a.\nb :- fail.\n\nevidence(b).\nquery(a)."),
+            "InconsistentEvidenceError: e.pl:4:1: error: inconsistent evidence: 'b' is given as true but is "
+            "certainly false (InconsistentEvidenceError)");
+  EXPECT_EQ(error("0.3::a.\nb.\nevidence(\\+b).\nquery(a)."),
+            "InconsistentEvidenceError: e.pl:3:1: error: inconsistent evidence: 'b' is given as false but is "
+            "certainly true (InconsistentEvidenceError)");
+  // consistent deterministic evidence is fine
+  EXPECT_EQ(error("0.3::a.\nb.\nevidence(b,true).\nquery(a)."), "none");
+}
+
+}  // namespace
+}  // namespace semap::logic
