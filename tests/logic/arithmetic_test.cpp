@@ -73,6 +73,30 @@ TEST(Arithmetic, IntegerOverflowIsAnErrorNotAWrapOrATrap) {
   EXPECT_NE(value("msb(0)").find("msb of a non-positive integer"), std::string::npos);
 }
 
+TEST(Arithmetic, IntegerFunctionsFollowProblog2) {
+  // ProbLog2 evaluates with Python: // and div floor, mod and rem are both %
+  // (the sign of the divisor), integer/1 is int() (truncating), round/1 rounds
+  // halves to even
+  EXPECT_EQ(value("-7 // 2"), "-4");
+  EXPECT_EQ(value("7 // -2"), "-4");
+  EXPECT_EQ(value("7 // 2"), "3");
+  EXPECT_EQ(value("-8 // 2"), "-4");
+  EXPECT_EQ(value("-7 div 2"), "-4");
+  EXPECT_EQ(value("-7 mod 2"), "1");
+  EXPECT_EQ(value("7 mod -2"), "-1");
+  EXPECT_EQ(value("-7 rem 2"), "1");
+  EXPECT_EQ(value("7 rem -2"), "-1");
+  EXPECT_EQ(value("round(2.5)"), "2");
+  EXPECT_EQ(value("round(3.5)"), "4");
+  EXPECT_EQ(value("round(-2.5)"), "-2");
+  EXPECT_EQ(value("round(2.6)"), "3");
+  EXPECT_EQ(value("round(-0.4)"), "0");
+  EXPECT_EQ(value("integer(2.5)"), "2");
+  EXPECT_EQ(value("integer(2.7)"), "2");
+  EXPECT_EQ(value("integer(-2.7)"), "-2");
+  EXPECT_EQ(value("truncate(-2.5)"), "-2");
+}
+
 TEST(Arithmetic, IntegerLiteralsBeyond64BitsAreAParseError) {
   auto load = [](const std::string& text) {
     Program p;

@@ -166,8 +166,16 @@ Grounder::Num Grounder::evalCompound(SymbolId name, uint32_t arity, const Num* a
     if (f == "cosh") return F(std::cosh(x.value()));
     if (f == "tanh") return F(std::tanh(x.value()));
     if (f == "float") return F(x.value());
-    if (f == "integer") return x.isInt ? x : toInt(std::round(x.f));
-    if (f == "round") return x.isInt ? x : toInt(std::round(x.f));
+    // as ProbLog2 (Python): integer/1 is int(), truncating; round/1 rounds
+    // halves to even (round(2.5) = 2, round(3.5) = 4)
+    if (f == "integer") return x.isInt ? x : toInt(std::trunc(x.f));
+    if (f == "round") {
+      if (x.isInt) return x;
+      double r = std::floor(x.f);
+      const double d = x.f - r;
+      if (d > 0.5 || (d == 0.5 && std::fmod(r, 2.0) != 0)) r += 1;
+      return toInt(r);
+    }
     if (f == "truncate") return x.isInt ? x : toInt(std::trunc(x.f));
     if (f == "floor") return x.isInt ? x : toInt(std::floor(x.f));
     if (f == "ceiling" || f == "ceil") return x.isInt ? x : toInt(std::ceil(x.f));
@@ -200,12 +208,15 @@ Grounder::Num Grounder::evalCompound(SymbolId name, uint32_t arity, const Num* a
       if (y.value() == 0) fail("EvaluationError", "division by zero");
       return F(x.value() / y.value());
     }
-    if (f == "//") {
-      if (needInt(y) == 0) fail("EvaluationError", "division by zero");
-      if (needInt(x) == INT64_MIN && y.i == -1) return overflow();
-      return I(x.i / y.i);
+    if (f == "//" || f == "div") {  // floor division, as Python's // (ProbLog2)
+      int64_t m = needInt(y);
+      if (m == 0) fail("EvaluationError", "division by zero");
+      if (needInt(x) == INT64_MIN && m == -1) return overflow();
+      int64_t q = x.i / m;
+      if ((x.i % m != 0) && ((x.i < 0) != (m < 0))) --q;
+      return I(q);
     }
-    if (f == "mod") {
+    if (f == "mod" || f == "rem") {  // Python's %, the sign of the divisor (ProbLog2: rem is mod too)
       int64_t m = needInt(y);
       if (m == 0) fail("EvaluationError", "modulo by zero");
       if (m == -1) {
@@ -214,22 +225,6 @@ Grounder::Num Grounder::evalCompound(SymbolId name, uint32_t arity, const Num* a
       }
       int64_t q = needInt(x) % m;
       if (q != 0 && ((q < 0) != (m < 0))) q += m;
-      return I(q);
-    }
-    if (f == "rem") {
-      if (needInt(y) == 0) fail("EvaluationError", "division by zero");
-      if (y.i == -1) {
-        needInt(x);
-        return I(0);
-      }
-      return I(needInt(x) % y.i);
-    }
-    if (f == "div") {
-      int64_t m = needInt(y);
-      if (m == 0) fail("EvaluationError", "division by zero");
-      if (needInt(x) == INT64_MIN && m == -1) return overflow();
-      int64_t q = x.i / m;
-      if ((x.i % m != 0) && ((x.i < 0) != (m < 0))) --q;
       return I(q);
     }
     if (f == "min") return (x.value() <= y.value()) ? x : y;
