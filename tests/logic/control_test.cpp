@@ -86,6 +86,19 @@ TEST(Control, IfThenElseWithAProbabilisticCondition) {
   EXPECT_NE(e.find("\\+"), std::string::npos) << e;
 }
 
+TEST(Control, ACertainAnswerFirstDerivedProbabilisticallyIsNotCommittedTo) {
+  // p(1) is certain, but in the worlds without a Prolog finds p(2) first:
+  // P(c) is 0.3, not 1, so the grounder must not commit to p(1)
+  const std::string prog = "0.3::a.\np(X) :- a, X = 1.\np(2).\np(1).\n";
+  std::string e = errorOf(prog + "c :- (p(X) -> X == 1 ; fail).\nquery(c).");
+  EXPECT_EQ(e.rfind("c.pl:5:1: error: the condition 'p(", 0), 0u) << e;
+  e = errorOf(prog + "c(X) :- p(X), !.\nquery(c(_)).");
+  EXPECT_EQ(e.rfind("c.pl:5:1: error: a cut (!) after probabilistic goals", 0), 0u) << e;
+  // through another table too
+  e = errorOf(prog + "r(X) :- p(X).\nc :- once(r(X)), X == 1.\nquery(c).");
+  EXPECT_NE(e.find("(ProbabilisticCondition)"), std::string::npos) << e;
+}
+
 TEST(Control, CutAfterProbabilisticGoalsIsRefused) {
   for (const char* text : {"0.3::a.\np :- a, !.\np.\nquery(p).", "0.3::a.\nq :- \\+ a, !, fail.\nq.\nquery(q)."}) {
     const std::string e = errorOf(text);

@@ -376,8 +376,8 @@ int Grounder::solve(int32_t gi) {
 
 void Grounder::checkCut(uint32_t barrier) {
   for (auto it = barrierLits_.rbegin(); it != barrierLits_.rend(); ++it) {
-    if (it->first != barrier) continue;
-    if (lits_.size() > it->second)
+    if (it->barrier != barrier) continue;
+    if (lits_.size() > it->lits || orderUncertain_ != it->order)
       fail("ProbabilisticCut",
            "a cut (!) after probabilistic goals: the alternatives it removes differ from world to world, "
            "so semap refuses it rather than give a wrong probability; write the clause with \\+ "
@@ -394,9 +394,10 @@ int Grounder::ifThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint3
   bool found = false, probabilistic = false;
   int result = -1;
   const size_t from = lits_.size();
+  const uint64_t order = orderUncertain_;
   const auto cb = static_cast<uint32_t>(callbacks_.size());
-  callbacks_.push_back([&, then, barrier, next, from]() {
-    if (lits_.size() > from) {
+  callbacks_.push_back([&, then, barrier, next, from, order]() {
+    if (lits_.size() > from || orderUncertain_ != order) {
       probabilistic = true;
       return static_cast<int>(stop);
     }
@@ -758,11 +759,12 @@ void Grounder::runClauses(uint32_t t) {
       const SourceLocation* saved = where_;
       where_ = &c.location;
       const auto cb = static_cast<uint32_t>(callbacks_.size());
-      callbacks_.push_back([this, &vm, ci, from, call, t]() {
+      const uint64_t order = orderUncertain_;
+      callbacks_.push_back([this, &vm, ci, from, call, t, order]() {
         const Clause& cc = db_.clauses[ci];
         std::vector<Lit> lits(lits_.begin() + static_cast<long>(from), lits_.end());
         if (cc.ad >= 0) lits.push_back(choiceLiteral(cc, vm));
-        record(t, toTerm(call), std::move(lits), cc.negative);
+        record(t, toTerm(call), std::move(lits), cc.negative, orderUncertain_ != order);
         return -1;
       });
       const size_t gm = goals_.size();
@@ -824,7 +826,7 @@ bool Grounder::addBody(uint32_t node, std::vector<Lit> lits, bool negative) {
   return true;
 }
 
-void Grounder::record(uint32_t t, TermId answer, std::vector<Lit> body, bool negative) {
+void Grounder::record(uint32_t t, TermId answer, std::vector<Lit> body, bool negative, bool orderUncertain) {
   if (varsStored_ > varBudget_) tooManyVariables(st_.str(answer), st_.name(answer), st_.arity(answer));
   if (!normalize(body)) return;
   Table& table = tables_[t];
@@ -846,13 +848,17 @@ void Grounder::record(uint32_t t, TermId answer, std::vector<Lit> body, bool neg
   } else {
     node = table.answers[it->second].node;
   }
+  if (orderUncertain) nodes_[node].orderUncertain = true;
   addBody(node, std::move(body), negative);
 }
 
 Lit Grounder::answerLit(const Table& t, const Answer& a) const {
   const INode& n = nodes_[a.node];
   const bool hasNeg = !t.pred->negClauses.empty();
-  if (!hasNeg && n.isTrue) return 0;
+  if (!hasNeg && n.isTrue) {
+    if (!n.pos.empty() || n.orderUncertain) ++orderUncertain_;
+    return 0;
+  }
   if (t.state == TableState::Complete && !hasNeg && n.pos.size() == 1 && bodies_[n.pos[0]].size() == 1)
     return bodies_[n.pos[0]][0];
   return static_cast<Lit>(a.node + 1);

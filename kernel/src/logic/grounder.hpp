@@ -90,7 +90,7 @@ class Grounder {
   struct BarrierScope {
     Grounder& g;
     BarrierScope(Grounder& grounder, uint32_t barrier) : g(grounder) {
-      g.barrierLits_.emplace_back(barrier, g.lits_.size());
+      g.barrierLits_.push_back(BarrierInfo{barrier, g.lits_.size(), g.orderUncertain_});
     }
     ~BarrierScope() { g.barrierLits_.pop_back(); }
     BarrierScope(const BarrierScope&) = delete;
@@ -142,6 +142,7 @@ class Grounder {
     enum Kind : uint8_t { True, Fact, Atom } kind = Atom;
     bool isTrue = false;  // has an empty positive body
     bool isFalse = false; // has an empty negative body
+    bool orderUncertain = false;  // certain, but some derivation used a probabilistic path (see answerLit)
     int fact = -1;
     TermId name = 0;  // atom / fact name (0: anonymous)
     std::vector<uint32_t> pos, neg;  // bodies
@@ -173,7 +174,7 @@ class Grounder {
 
   // ---- builtin helpers (builtins.cpp) -----------------------------------
   void initBuiltins();
-  void record(uint32_t table, TermId answer, std::vector<Lit> body, bool negative);
+  void record(uint32_t table, TermId answer, std::vector<Lit> body, bool negative, bool orderUncertain = false);
   static bool normalize(std::vector<Lit>& lits);
   TermId toTermRec(uint32_t h, std::vector<uint32_t>& vars);
   bool unifyGT(uint32_t h, TermId t);
@@ -218,7 +219,16 @@ class Grounder {
   uint64_t varBudget_ = 0;
   // toTerm: variable cell -> number, once a term has many variables
   std::unordered_map<uint32_t, uint32_t> varSlots_;
-  std::vector<std::pair<uint32_t, size_t>> barrierLits_;  // live BarrierScopes
+  struct BarrierInfo {
+    uint32_t barrier;
+    size_t lits;
+    uint64_t order;
+  };
+  std::vector<BarrierInfo> barrierLits_;  // live BarrierScopes
+  // Counts uses of certain answers that also have a probabilistic derivation:
+  // their place among the answers (first derived) may differ from world to
+  // world, so a commit (->, once, !) over them is not exact.
+  mutable uint64_t orderUncertain_ = 0;
   size_t depth_ = 0;
 
   std::vector<Table> tables_;
