@@ -9,6 +9,11 @@
 
 namespace semap::logic {
 
+// Variables of stored terms (see Grounder::tooManyVariables) allowed for each
+// kAnswersPerVariable answers of GroundingOptions::maxAnswers (the programs of
+// ProbLog2's corpus and benchmarks store at most about 100 in all).
+constexpr uint64_t kAnswersPerVariable = 2;
+
 Grounder::Grounder(TermStore& store, Database& db, const GroundingOptions& options)
     : st_(store), db_(db), options_(options) {
   sCallN_ = st_.symbol("call");
@@ -25,6 +30,7 @@ Grounder::Grounder(TermStore& store, Database& db, const GroundingOptions& optio
   sGroup_ = st_.symbol("$group");
   sIfThen_ = st_.symbol("->");
   heap_.reserve(1 << 16);
+  varBudget_ = static_cast<uint64_t>(options_.maxAnswers) / kAnswersPerVariable;
   initBuiltins();
 }
 
@@ -182,9 +188,19 @@ TermId Grounder::toTermRec(uint32_t h, std::vector<uint32_t>& vars) {
   const Cell c = heap_[h];
   if (c.tag == GT) return c.a;
   if (c.tag == REF) {
-    for (size_t i = 0; i < vars.size(); ++i)
-      if (vars[i] == h) return st_.var(static_cast<uint32_t>(i));
+    constexpr size_t kLinear = 16;  // beyond, a map: a list of n fresh variables is not O(n^2)
+    if (vars.size() < kLinear) {
+      for (size_t i = 0; i < vars.size(); ++i)
+        if (vars[i] == h) return st_.var(static_cast<uint32_t>(i));
+    } else {
+      if (varSlots_.empty())
+        for (size_t i = 0; i < vars.size(); ++i) varSlots_.emplace(vars[i], static_cast<uint32_t>(i));
+      auto it = varSlots_.find(h);
+      if (it != varSlots_.end()) return st_.var(it->second);
+      varSlots_.emplace(h, static_cast<uint32_t>(vars.size()));
+    }
     vars.push_back(h);
+    ++varsStored_;
     return st_.var(static_cast<uint32_t>(vars.size() - 1));
   }
   TermId small[8];
@@ -202,6 +218,7 @@ TermId Grounder::toTerm(uint32_t h, std::vector<uint32_t>* vars) {
   std::vector<uint32_t> local;
   std::vector<uint32_t>& v = vars ? *vars : local;
   v.clear();
+  if (!varSlots_.empty()) varSlots_.clear();
   return toTermRec(h, v);
 }
 
@@ -275,8 +292,10 @@ void Grounder::collect(uint32_t goal, const std::function<void(size_t from)>& on
   });
   const size_t gm = goals_.size();
   int32_t k = pushGoal(kCallback, cb, -1);
-  int32_t g = pushGoal(goal, newBarrier(), k);
+  const uint32_t barrier = newBarrier();
+  int32_t g = pushGoal(goal, barrier, k);
   const Mark m = mark();
+  const BarrierScope scope(*this, barrier);
   solve(g);
   undo(m);
   goals_.resize(gm);
@@ -304,6 +323,7 @@ int Grounder::solve(int32_t gi) {
     if (name == st_.sTrue) return solve(g.next);
     if (name == st_.sFail || name == st_.sFalse) return -1;
     if (name == st_.sCut) {
+      checkCut(g.barrier);
       int r = solve(g.next);
       if (r != -1) return r;
       return static_cast<int>(g.barrier);
@@ -328,7 +348,9 @@ int Grounder::solve(int32_t gi) {
     return ifThenElse(argOf(h, 0), argOf(h, 1), newGT(st_.atom(st_.sFail)), g.barrier, g.next);
   }
   if (arity == 1 && (name == st_.sNot || name == st_.sNot2)) return negation(argOf(h, 0), g.next);
-  if ((name == sCallN_ && arity >= 1) || (name == sOnce_ && arity == 1)) {
+  if (name == sOnce_ && arity == 1)  // once(G) is (G -> true ; fail)
+    return ifThenElse(argOf(h, 0), newGT(st_.trueAtom()), newGT(st_.atom(st_.sFail)), g.barrier, g.next);
+  if (name == sCallN_ && arity >= 1) {
     uint32_t goal = deref(argOf(h, 0));
     if (arity > 1) {
       SymbolId gn;
@@ -342,6 +364,7 @@ int Grounder::solve(int32_t gi) {
     }
     const uint32_t b = newBarrier();
     const size_t gm = goals_.size();
+    const BarrierScope scope(*this, b);
     int r = solve(pushGoal(goal, b, g.next));
     goals_.resize(gm);
     return r == static_cast<int>(b) ? -1 : r;
@@ -351,12 +374,33 @@ int Grounder::solve(int32_t gi) {
   return callUser(h, name, arity, g.next);
 }
 
+void Grounder::checkCut(uint32_t barrier) {
+  for (auto it = barrierLits_.rbegin(); it != barrierLits_.rend(); ++it) {
+    if (it->barrier != barrier) continue;
+    if (lits_.size() > it->lits || orderUncertain_ != it->order)
+      fail("ProbabilisticCut",
+           "a cut (!) after probabilistic goals: the alternatives it removes differ from world to world, "
+           "so semap refuses it rather than give a wrong probability; write the clause with \\+ "
+           "(or use library(cut))");
+    return;
+  }
+}
+
+// (C -> T ; E) in each possible world: T after the first solution of C, else
+// E. When C's first solution is deterministic it is the first in every world:
+// commit to it. Otherwise see probabilisticIfThenElse.
 int Grounder::ifThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint32_t barrier, int32_t next) {
   const uint32_t stop = newBarrier();
-  bool found = false;
+  bool found = false, probabilistic = false;
   int result = -1;
+  const size_t from = lits_.size();
+  const uint64_t order = orderUncertain_;
   const auto cb = static_cast<uint32_t>(callbacks_.size());
-  callbacks_.push_back([&, then, barrier, next]() {
+  callbacks_.push_back([&, then, barrier, next, from, order]() {
+    if (lits_.size() > from || orderUncertain_ != order) {
+      probabilistic = true;
+      return static_cast<int>(stop);
+    }
     found = true;
     const size_t gm = goals_.size();
     result = solve(pushGoal(then, barrier, next));
@@ -365,12 +409,63 @@ int Grounder::ifThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint3
   });
   const size_t gm = goals_.size();
   int32_t k = pushGoal(kCallback, cb, -1);
-  int r = solve(pushGoal(cond, newBarrier(), k));
+  const uint32_t condBarrier = newBarrier();
+  int r;
+  {
+    const BarrierScope scope(*this, condBarrier);
+    r = solve(pushGoal(cond, condBarrier, k));
+  }
   goals_.resize(gm);
   callbacks_.pop_back();
   if (found) return result;
+  if (probabilistic) return probabilisticIfThenElse(cond, then, otherwise, barrier, next);
   if (r != -1 && r != static_cast<int>(stop)) return r;
   r = solve(pushGoal(otherwise, barrier, next));
+  goals_.resize(gm);
+  return r;
+}
+
+// A condition whose first solution is probabilistic. When all its solutions
+// are the same instance, its first solution in a world is that instance
+// whenever any solution holds: (C, T ; \+ C, E) is exact. When they bind
+// variables differently, which one comes first depends on the world (and on
+// an order tabling does not keep): refused rather than answered wrongly.
+int Grounder::probabilisticIfThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint32_t barrier,
+                                      int32_t next) {
+  const auto depth = static_cast<uint32_t>(stack_.size());
+  const uint32_t savedFloor = consumeFloor_;
+  consumeFloor_ = kNone;
+  std::vector<std::vector<Lit>> solutions;
+  bool deterministic = false, same = true;
+  TermId instance = kNone;
+  collect(cond, [&](size_t from) {
+    const TermId t = toTerm(cond);
+    if (instance == kNone) instance = t;
+    else if (t != instance) same = false;
+    if (lits_.size() == from) deterministic = true;
+    else if (!deterministic) solutions.emplace_back(lits_.begin() + static_cast<long>(from), lits_.end());
+  });
+  const bool cyclic = consumeFloor_ != kNone && consumeFloor_ < depth;
+  consumeFloor_ = std::min(savedFloor, consumeFloor_);
+  if (cyclic)
+    fail("NegativeCycle", "the probabilistic condition '" + show(cond) + "' of -> or once/1 depends on itself");
+  if (!same)
+    fail("ProbabilisticCondition",
+         "the condition '" + show(cond) +
+             "' of ->, *-> or once/1 is probabilistic and its solutions bind its variables differently: which "
+             "one comes first differs from world to world, so semap refuses it rather than give a wrong "
+             "probability; write (C, Then ; \\+ C, Else) or use call/1");
+  if (instance == kNone) return solve(pushGoal(otherwise, barrier, next));  // cannot happen: C had a solution
+  const size_t gm = goals_.size();
+  const Lit holds = deterministic ? 1 : disjunction(solutions);
+  const Mark m = mark();
+  VarMap vm(st_.varCount(instance), kNone);
+  int r = -1;
+  if (unifyT(cond, instance, vm)) r = proceedLit(holds, pushGoal(then, barrier, next));
+  goals_.resize(gm);
+  undo(m);
+  if (r != -1 || holds == 1) return r;
+  r = proceedLit(-holds, pushGoal(otherwise, barrier, next));
   goals_.resize(gm);
   return r;
 }
@@ -509,6 +604,21 @@ Lit Grounder::choiceLiteral(const Clause& c, VarMap& vm) {
   return static_cast<Lit>(it->second[static_cast<size_t>(c.headIndex)] + 1);
 }
 
+// The answer limit alone misses recursion whose answers grow by unbound
+// variables (`member(a, L)` with L unbound tables [a|_], [_,a|_], ...): each
+// answer is a new stored term as long as the answers before it, so time and
+// memory grow with the square (or, re-read over fixpoint rounds, the cube) of
+// the answers, which stay few. Programs of ground atoms store few variables.
+void Grounder::tooManyVariables(std::string call, SymbolId name, uint32_t arity) {
+  if (call.size() > 120) call = call.substr(0, 120) + "...";
+  fail("GroundingError", "grounding stored more than " + std::to_string(varBudget_) +
+                             " variables (in tabled calls and answers, collected solutions), the last at " + call + " (predicate " +
+                             st_.symbolName(name) + "/" + std::to_string(arity) +
+                             "): the program may have infinitely many answers (a recursive clause that builds "
+                             "ever longer lists or terms of unbound variables); if it has not, raise the limit "
+                             "(semap prob --max-answers, which scales it)");
+}
+
 int Grounder::callUser(uint32_t h, SymbolId name, uint32_t arity, int32_t next) {
   const Predicate* p = findPredicate(name, arity);
   if (!p) {
@@ -520,6 +630,7 @@ int Grounder::callUser(uint32_t h, SymbolId name, uint32_t arity, int32_t next) 
     fail("CallStackError", "calls nest deeper than " + std::to_string(options_.maxDepth) +
                                " (unbounded recursion?)");
   }
+  if (varsStored_ > varBudget_) tooManyVariables(show(h), name, arity);
   struct DepthGuard {
     size_t& d;
     ~DepthGuard() { if (d > 0) --d; }
@@ -648,17 +759,22 @@ void Grounder::runClauses(uint32_t t) {
       const SourceLocation* saved = where_;
       where_ = &c.location;
       const auto cb = static_cast<uint32_t>(callbacks_.size());
-      callbacks_.push_back([this, &vm, ci, from, call, t]() {
+      const uint64_t order = orderUncertain_;
+      callbacks_.push_back([this, &vm, ci, from, call, t, order]() {
         const Clause& cc = db_.clauses[ci];
         std::vector<Lit> lits(lits_.begin() + static_cast<long>(from), lits_.end());
         if (cc.ad >= 0) lits.push_back(choiceLiteral(cc, vm));
-        record(t, toTerm(call), std::move(lits), cc.negative);
+        record(t, toTerm(call), std::move(lits), cc.negative, orderUncertain_ != order);
         return -1;
       });
       const size_t gm = goals_.size();
       int32_t k = pushGoal(kCallback, cb, -1);
       const uint32_t barrier = newBarrier();
-      int r = solve(pushGoal(body, barrier, k));
+      int r;
+      {
+        const BarrierScope scope(*this, barrier);
+        r = solve(pushGoal(body, barrier, k));
+      }
       goals_.resize(gm);
       callbacks_.pop_back();
       where_ = saved;
@@ -710,7 +826,8 @@ bool Grounder::addBody(uint32_t node, std::vector<Lit> lits, bool negative) {
   return true;
 }
 
-void Grounder::record(uint32_t t, TermId answer, std::vector<Lit> body, bool negative) {
+void Grounder::record(uint32_t t, TermId answer, std::vector<Lit> body, bool negative, bool orderUncertain) {
+  if (varsStored_ > varBudget_) tooManyVariables(st_.str(answer), st_.name(answer), st_.arity(answer));
   if (!normalize(body)) return;
   Table& table = tables_[t];
   auto it = table.answerIndex.find(answer);
@@ -731,13 +848,17 @@ void Grounder::record(uint32_t t, TermId answer, std::vector<Lit> body, bool neg
   } else {
     node = table.answers[it->second].node;
   }
+  if (orderUncertain) nodes_[node].orderUncertain = true;
   addBody(node, std::move(body), negative);
 }
 
 Lit Grounder::answerLit(const Table& t, const Answer& a) const {
   const INode& n = nodes_[a.node];
   const bool hasNeg = !t.pred->negClauses.empty();
-  if (!hasNeg && n.isTrue) return 0;
+  if (!hasNeg && n.isTrue) {
+    if (!n.pos.empty() || n.orderUncertain) ++orderUncertain_;
+    return 0;
+  }
   if (t.state == TableState::Complete && !hasNeg && n.pos.size() == 1 && bodies_[n.pos[0]].size() == 1)
     return bodies_[n.pos[0]][0];
   return static_cast<Lit>(a.node + 1);
@@ -846,8 +967,21 @@ GroundProgram Grounder::run(GroundingStats& stats) {
     }
     std::vector<std::pair<TermId, Lit>> inst;
     instancesOf(target, inst, false);
-    if (inst.empty()) evidence_.push_back(EvidenceEntry{st_.str(target), -1, value});
-    for (auto& [term, lit] : inst) evidence_.push_back(EvidenceEntry{st_.str(term), lit, value});
+    // evidence against a deterministic atom holds in no world (ProbLog2's
+    // InconsistentEvidenceError); said here, where its clause and atom are known
+    auto inconsistent = [&](const std::string& atom, bool certainly) {
+      fail("InconsistentEvidenceError", "inconsistent evidence: '" + atom + "' is given as " +
+                                            (value ? "true" : "false") + " but is certainly " +
+                                            (certainly ? "true" : "false"));
+    };
+    if (inst.empty()) {
+      if (value) inconsistent(st_.str(target), false);
+      evidence_.push_back(EvidenceEntry{st_.str(target), -1, value});
+    }
+    for (auto& [term, lit] : inst) {
+      if (lit == 1 && !value) inconsistent(st_.str(term), true);
+      evidence_.push_back(EvidenceEntry{st_.str(term), lit, value});
+    }
   };
   for (TermId e : termsOf(st_.sEvidence, 1)) {
     where_ = locate(e);

@@ -85,6 +85,19 @@ class Grounder {
   int solve(int32_t g);
   int32_t pushGoal(uint32_t term, uint32_t barrier, int32_t next);
   uint32_t newBarrier() { return ++barrierCounter_; }
+  /// While alive, a cut to `barrier` checks that no probabilistic literal was
+  /// pushed since (lits_ longer than at the scope's start).
+  struct BarrierScope {
+    Grounder& g;
+    BarrierScope(Grounder& grounder, uint32_t barrier) : g(grounder) {
+      g.barrierLits_.push_back(BarrierInfo{barrier, g.lits_.size(), g.orderUncertain_});
+    }
+    ~BarrierScope() { g.barrierLits_.pop_back(); }
+    BarrierScope(const BarrierScope&) = delete;
+    BarrierScope& operator=(const BarrierScope&) = delete;
+  };
+  void checkCut(uint32_t barrier);
+  [[noreturn]] void tooManyVariables(std::string call, SymbolId name, uint32_t arity);
   /// Runs `goal` to exhaustion; for each solution calls onSolution with the
   /// literals it used (lits_[from..]). Bindings are undone afterwards.
   void collect(uint32_t goal, const std::function<void(size_t from)>& onSolution);
@@ -129,6 +142,7 @@ class Grounder {
     enum Kind : uint8_t { True, Fact, Atom } kind = Atom;
     bool isTrue = false;  // has an empty positive body
     bool isFalse = false; // has an empty negative body
+    bool orderUncertain = false;  // certain, but some derivation used a probabilistic path (see answerLit)
     int fact = -1;
     TermId name = 0;  // atom / fact name (0: anonymous)
     std::vector<uint32_t> pos, neg;  // bodies
@@ -160,7 +174,7 @@ class Grounder {
 
   // ---- builtin helpers (builtins.cpp) -----------------------------------
   void initBuiltins();
-  void record(uint32_t table, TermId answer, std::vector<Lit> body, bool negative);
+  void record(uint32_t table, TermId answer, std::vector<Lit> body, bool negative, bool orderUncertain = false);
   static bool normalize(std::vector<Lit>& lits);
   TermId toTermRec(uint32_t h, std::vector<uint32_t>& vars);
   bool unifyGT(uint32_t h, TermId t);
@@ -186,6 +200,7 @@ class Grounder {
   int selectWeighted(uint32_t id, uint32_t weights, uint32_t values, uint32_t value, uint32_t rest, int32_t next);
   int subquery(const Goal& g, uint32_t arity);
   int ifThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint32_t barrier, int32_t next);
+  int probabilisticIfThenElse(uint32_t cond, uint32_t then, uint32_t otherwise, uint32_t barrier, int32_t next);
   int negation(uint32_t goal, int32_t next);
 
   TermStore& st_;
@@ -198,6 +213,22 @@ class Grounder {
   std::deque<Callback> callbacks_;  // deque: a running callback is never moved
   std::vector<Lit> lits_;
   uint32_t barrierCounter_ = 0;
+  // Variables of the calls and answers stored by tabling; beyond varBudget_ a
+  // GroundingError (see tooManyVariables).
+  uint64_t varsStored_ = 0;
+  uint64_t varBudget_ = 0;
+  // toTerm: variable cell -> number, once a term has many variables
+  std::unordered_map<uint32_t, uint32_t> varSlots_;
+  struct BarrierInfo {
+    uint32_t barrier;
+    size_t lits;
+    uint64_t order;
+  };
+  std::vector<BarrierInfo> barrierLits_;  // live BarrierScopes
+  // Counts uses of certain answers that also have a probabilistic derivation:
+  // their place among the answers (first derived) may differ from world to
+  // world, so a commit (->, once, !) over them is not exact.
+  mutable uint64_t orderUncertain_ = 0;
   size_t depth_ = 0;
 
   std::vector<Table> tables_;
