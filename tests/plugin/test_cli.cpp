@@ -92,6 +92,13 @@ TEST(Cli, BadCategoryAndUsageExitCodes) {
   EXPECT_EQ(seed.rc, 2);
   EXPECT_THAT(seed.out, HasSubstr("the seed must be a whole number >= 0"));
   EXPECT_EQ(semapCli("--threads 100000 plugins", "").rc, 2);
+  CliRun big = semapCli("--seed 99999999999999999999999 plugins", "");
+  EXPECT_EQ(big.rc, 2) << "CLI11 saturated it to 2^64 - 1";
+  EXPECT_THAT(big.out, HasSubstr("at most 18446744073709551615"));
+  CliRun typo = semapCli("--seed 3 solv x.pomdp", "");
+  EXPECT_EQ(typo.rc, 2);
+  EXPECT_THAT(typo.out, HasSubstr("unknown command 'solv'; did you mean 'solve'?"));
+  EXPECT_THAT(semapCli("frobnicate", "").out, HasSubstr("unknown command 'frobnicate'"));
 }
 
 TEST(Cli, ConfigChecksAndPrints) {

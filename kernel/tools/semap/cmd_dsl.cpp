@@ -76,9 +76,12 @@ void registerDslCommands(CLI::App& app, GlobalOptions& options) {
     load.scenario = opts->scenario;
     world::WorldModel w = dsl::loadWorld(opts->file, sink, load);
     sink.render(std::cerr);
-    bool warnings = sink.diagnostics().size() > sink.errorCount();
-    if (sink.hasErrors() || (opts->warningsAsErrors && warnings)) {
-      std::cerr << opts->file << ": " << sink.errorCount() << (sink.errorCount() == 1 ? " error" : " errors") << "\n";
+    const size_t warnings = sink.diagnostics().size() - sink.errorCount();
+    if (sink.hasErrors() || (opts->warningsAsErrors && warnings > 0)) {
+      std::cerr << opts->file << ": " << sink.errorCount() << (sink.errorCount() == 1 ? " error" : " errors");
+      if (opts->warningsAsErrors && warnings > 0)
+        std::cerr << ", " << warnings << (warnings == 1 ? " warning" : " warnings") << " (errors under --werror)";
+      std::cerr << "\n";
       std::exit(1);
     }
     std::cout << summary(w) << "\n";

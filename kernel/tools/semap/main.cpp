@@ -6,8 +6,11 @@
 #include <cerrno>
 #include <cstdlib>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
+#include "semap/core/diagnostics.hpp"
 #include "semap/core/error.hpp"
 #include "semap/core/log.hpp"
 #include "semap/core/parallel.hpp"
@@ -65,6 +68,21 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (app.get_subcommands().empty() && std::string(e.get_name()) == "RequiredError") {
+      // `semap frobnicate`: CLI11 says only "A subcommand is required"
+      std::vector<std::string> commands;
+      for (const CLI::App* sub : app.get_subcommands({})) commands.push_back(sub->get_name());
+      for (int i = 1; i < argc; ++i) {
+        const std::string word = argv[i];
+        if (word.empty() || word[0] == '-') continue;
+        const CLI::Option* before = i > 1 ? app.get_option_no_throw(argv[i - 1]) : nullptr;
+        if (before && before->get_type_size() != 0) continue;  // the value of a global option
+        const std::string hint = didYouMean(word, commands);
+        std::cerr << "semap: unknown command '" << word << "'" << (hint.empty() ? "" : "; " + hint)
+                  << " (semap --help lists the commands)\n";
+        return 2;
+      }
+    }
     return app.exit(e) == 0 ? 0 : 2;
   } catch (const PluginError& e) {
     std::cerr << "semap: error: " << e.what() << "\n";
