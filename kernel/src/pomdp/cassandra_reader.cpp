@@ -63,6 +63,9 @@ bool isInteger(std::string_view s) {
   return true;
 }
 
+/// "-2", "+3": a count with a sign, which no name can be (names start with a letter).
+bool isSignedInteger(std::string_view s) { return s.size() > 1 && (s[0] == '-' || s[0] == '+') && isInteger(s.substr(1)); }
+
 std::string fmtNumber(double x) {
   std::ostringstream ss;
   ss.precision(10);
@@ -244,7 +247,7 @@ class Parser {
     expectColon(what);
     if (!names.empty()) fail(at, std::string("'") + what + "' is declared twice");
     if (sawEntry_) fail(at, std::string("'") + what + "' must be declared before the T, O and R entries");
-    if (pos_ < toks_.size() && isInteger(word(pos_)) && !toks_[pos_].colon &&
+    if (pos_ < toks_.size() && (isInteger(word(pos_)) || isSignedInteger(word(pos_))) && !toks_[pos_].colon &&
         (pos_ + 1 >= toks_.size() || isStatementStart(pos_ + 1))) {
       size_t numAt = pos_++;
       long n = std::strtol(std::string(word(numAt)).c_str(), nullptr, 10);
@@ -259,7 +262,7 @@ class Parser {
       while (pos_ < toks_.size() && !isStatementStart(pos_) && !isColon(pos_ + 1)) {
         if (toks_[pos_].colon) fail(pos_, std::string("unexpected ':' in the list of ") + what);
         std::string name(word(pos_));
-        if (isInteger(name))
+        if (isInteger(name) || isSignedInteger(name))
           fail(pos_, std::string("'") + name + "' in the list of " + what +
                          " is a number; give either a count or names that start with a letter");
         if (!index.emplace(name, static_cast<int>(names.size())).second)
