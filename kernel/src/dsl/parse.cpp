@@ -157,9 +157,14 @@ class CollectingListener : public antlr4::BaseErrorListener {
         sink_.error(loc, "unterminated string", "close it with '\"' on the same line");
       else if (text.rfind("/*", 0) == 0)
         sink_.error(loc, "unterminated comment", "close it with '*/'");
-      else
-        sink_.error(loc, "unexpected character " + quoteToken(text.substr(0, 1)),
-                    "names are letters, digits and '_'; comments start with '//' or '#'");
+      else {
+        // the whole UTF-8 sequence of the character, never a lone lead byte
+        const unsigned char lead = text.empty() ? 0 : static_cast<unsigned char>(text[0]);
+        const size_t length = lead >= 0xF0 ? 4 : lead >= 0xE0 ? 3 : lead >= 0xC0 ? 2 : 1;
+        sink_.error(loc, "unexpected character " + quoteToken(text.substr(0, length)),
+                    lead >= 0x80 ? "names are ASCII letters, digits and '_' (write the name without accents)"
+                                 : "names are letters, digits and '_'; comments start with '//' or '#'");
+      }
       return;
     }
     // an error at the end of the file after another one is its consequence
