@@ -172,9 +172,9 @@ class Builder {
   }
 
   void choose(const PluginChoices& c) {
-    choose("solver", c.solver, "the command line's solver");
-    choose("inference", c.inference, "the command line's inference backend");
-    choose("partitioner", c.partitioner, "the command line's partitioner");
+    choose("solver", c.solver, "--solver");
+    choose("inference", c.inference, c.inferenceFlag);
+    choose("partitioner", c.partitioner, "--partitioner");
   }
 
   RunConfig build(const std::string& source) {

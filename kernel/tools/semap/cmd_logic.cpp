@@ -46,6 +46,7 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
   }
   PluginChoices flags;
   flags.inference = po.backend;
+  flags.inferenceFlag = "--backend";
   RunConfig config = runConfigFor(options.configFile, options.overrides, flags);
   auto backend = loadInferenceBackend(config.inference.name);
   ParamSet params(backend->parameters());

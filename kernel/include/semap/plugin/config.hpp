@@ -33,6 +33,7 @@ struct PluginChoices {
   std::string solver;
   std::string inference;
   std::string partitioner;
+  std::string inferenceFlag = "--inference";  ///< how diagnostics name the flag (`semap prob` says --backend)
 };
 
 /// The general keys of the [solver] section, common to every solver (the
