@@ -243,3 +243,21 @@ TEST(Experiments, ResumingFromAFolderIsAnError) {
   text << in.rdbuf();
   EXPECT_NE(text.str().find(folder + ": not a file"), std::string::npos) << text.str();
 }
+
+TEST(Experiments, ARunIsNotWrittenOverAnotherUnasked) {
+  const std::string out = outDir("twice");
+  const std::string args = "'" + kExamples + "static.world' --out '" + out + "'";
+  ASSERT_EQ(semapRun(args, "--set run.steps=4"), 0);
+  ASSERT_TRUE(fs::exists(out + "/manifest.json"));
+  const auto before = fs::last_write_time(out + "/steps.csv");
+  const std::string log = out + ".log";
+  EXPECT_EQ(shell("'" + kCli + "' --config '" + kExamples + "quick.toml' --set run.steps=4 run " + args +
+                  " --no-plots --quiet >'" + log + "' 2>&1"),
+            1);
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("already holds a run"), std::string::npos) << text.str();
+  EXPECT_EQ(fs::last_write_time(out + "/steps.csv"), before) << "the first run's trace was rewritten";
+  EXPECT_EQ(semapRun(args + " --overwrite", "--set run.steps=4"), 0);
+}

@@ -133,8 +133,13 @@ std::string timestamp() {
 /// Creates the folder --out names (or run.out) before any solve, so that a bad
 /// folder is reported at once rather than after minutes of solving.
 void createGivenOutputFolder(const ExperimentOptions& options) {
-  if (!options.outDir.empty()) createOutputFolder(options.outDir);
-  else if (!options.config.run.getString("out").empty()) createOutputFolder(options.config.run.getString("out"));
+  const std::string out = !options.outDir.empty() ? options.outDir : options.config.run.getString("out");
+  if (out.empty()) return;
+  // a finished or interrupted run's traces are not written over unasked
+  if (options.resume.empty() && !options.overwrite && fs::exists(fs::path(out) / "manifest.json"))
+    throw InputError(out + ": the folder already holds a run (manifest.json); choose another --out, remove it, or "
+                           "pass --overwrite");
+  createOutputFolder(out);
 }
 
 std::string defaultOut(const ExperimentOptions& options, const world::WorldModel& w, const std::string& kind) {

@@ -25,6 +25,7 @@ struct RunOptions {
   int stopAfter = 0;
   bool savePolicies = false;
   bool noPlots = false;
+  bool overwrite = false;
   bool quiet = false;
   std::string sweep;
   std::string vary;
@@ -85,6 +86,7 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
       ->check(finitePositive());
   cmd->add_flag("--save-policies", run->savePolicies,
                 "write policies.json (every alpha vector; written anyway when checkpointing) for a later --policies");
+  cmd->add_flag("--overwrite", run->overwrite, "write into an --out folder that already holds a run");
   cmd->add_flag("--no-plots", run->noPlots, "do not draw plots");
   cmd->add_flag("--quiet", run->quiet, "no summary on stdout");
   auto* sweep = cmd->add_option("--sweep-error", run->sweep,
@@ -106,6 +108,7 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
     o.update = coordinate::parseGlobalUpdate(run->update);
     o.outDir = run->out;
     o.resume = run->resume;
+    o.overwrite = run->overwrite;
     o.policies = run->policies;
     o.stopAfter = run->stopAfter;
     o.savePolicies = run->savePolicies;

@@ -26,6 +26,7 @@ struct ExperimentOptions {
   uint64_t seed = 1;                       ///< root seed (solvers, simulator)
   std::string outDir;                      ///< empty: [run] out, else runs/<world>-<scenario>-s<seed>
   std::string resume;                      ///< a checkpoint to resume from
+  bool overwrite = false;                  ///< write into an output folder that already holds a run
   std::string policies;                    ///< a policies.json whose policies are reused where identities match
   int stopAfter = 0;                       ///< > 0: stop (checkpointed) after this many steps, as if interrupted
   /// Write policies.json (every alpha vector: tens of MB for the apartment).
