@@ -67,6 +67,19 @@ TEST(PolicyIo, ErrorsNameLineAndColumn) {
   EXPECT_THROW(parsePolicy("<Policy><AlphaVector vectorLength=\"2\" numVectors=\"1\"><Vector action=\"0\">1</Vector>"
                            "</AlphaVector></Policy>", "short"), InputError);
   EXPECT_THROW(readPolicyFile("/nonexistent.policy"), InputError);
+  // a model file passed as the policy: said at its first character, not "unexpected end" at its last line
+  try {
+    parsePolicy("\n# tiger\ndiscount: 0.95\nvalues: reward\n", "tiger.95.POMDP");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("tiger.95.POMDP:2:1: error: not a .policy file", 0), 0u) << e.what();
+  }
+  EXPECT_EQ(parsePolicy("\xEF\xBB\xBF <Policy><AlphaVector vectorLength=\"1\" numVectors=\"1\"><Vector action=\"0\" "
+                        "obsValue=\"0\">1</Vector></AlphaVector></Policy>",
+                        "bom.policy")
+                .size(),
+            1u)
+      << "a byte-order mark and spaces before the XML are fine";
 }
 
 TEST(PolicyIo, NonFiniteValuesAndAbsurdLengthsAreRefused) {

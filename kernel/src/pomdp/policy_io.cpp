@@ -55,6 +55,11 @@ class PolicyParser {
 
   Policy parse(std::string* modelName) {
     Policy policy;
+    // a file that is not XML at all (a .pomdp given as the policy): say so at its first character
+    size_t first = text_.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;  // a byte-order mark
+    while (first < text_.size() && std::isspace(static_cast<unsigned char>(text_[first]))) ++first;
+    if (first < text_.size() && text_[first] != '<')
+      fail(first, "not a .policy file: it does not start with XML ('<'); was a model file given as the policy?");
     Tag t = nextElement();
     if (t.name != "Policy" || t.closing) fail(t.at, "expected <Policy>, found <" + t.name + ">");
     if (modelName) {
