@@ -4,6 +4,7 @@
 
 #include "semap/compile/compiler.hpp"
 #include "semap/core/error.hpp"
+#include "semap/plugin/config.hpp"
 #include "semap/plugin/loader.hpp"
 
 namespace semap::compile {
@@ -58,6 +59,11 @@ std::vector<world::Partition> makePartitions(const world::WorldModel& world, con
   parts.erase(std::remove_if(parts.begin(), parts.end(), [](const world::Partition& p) { return p.placements.empty(); }),
               parts.end());
   return parts;
+}
+
+std::vector<world::Partition> makePartitions(const world::WorldModel& world, const PluginSelection& configured) {
+  if (configured.location.file.empty()) return makePartitions(world);
+  return makePartitions(world, configured.name, configured.values);
 }
 
 PartitionSize partitionSize(const world::WorldModel& world, const world::Partition& partition) {

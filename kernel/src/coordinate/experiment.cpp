@@ -253,11 +253,10 @@ PreparedWorld prepareWorld(const std::string& worldPath, const ExperimentOptions
   for (const auto& f : files) prepared.inputHashes.push_back(f + ": " + fingerprint(readText(f)));
 
   // The run configuration's partitioner wins over the world's only when it was set (--config/--set).
-  const bool configured = !options.config.partitioner.location.file.empty();
-  const std::vector<world::Partition> parts =
-      compile::makePartitions(w, configured ? options.config.partitioner.name : std::string(), options.config.partitioner.values);
-  prepared.partitioner = configured ? options.config.partitioner.name
-                                    : (w.partitions.empty() ? w.partitioner : std::string("explicit"));
+  const std::vector<world::Partition> parts = compile::makePartitions(w, options.config.partitioner);
+  prepared.partitioner = !options.config.partitioner.location.file.empty()
+                             ? options.config.partitioner.name
+                             : (w.partitions.empty() ? w.partitioner : std::string("explicit"));
 
   auto backend = options.config.makeInferenceBackend();
   compile::Compiler compiler(w, backend);

@@ -76,20 +76,13 @@ nlohmann::json partitionJson(const compile::CompiledPartition& p, const world::W
   return j;
 }
 
-/// The partitions `semap run` would make: the command's --partitioner, else
-/// the run config's when it names one, else the world's own.
-std::vector<world::Partition> partitionsFor(const world::WorldModel& world, const RunConfig& config) {
-  const bool configured = !config.partitioner.location.file.empty();
-  return compile::makePartitions(world, configured ? config.partitioner.name : std::string(), config.partitioner.values);
-}
-
 int runCompile(const CompileOptions& o, const GlobalOptions& options) {
   world::WorldModel world = dsl::loadWorldOrThrow(o.file);
   PluginChoices flags;
   flags.inference = o.inference;
   flags.partitioner = o.partitioner;
   RunConfig config = runConfigFor(options.configFile, options.overrides, flags);
-  auto parts = partitionsFor(world, config);
+  auto parts = compile::makePartitions(world, config.partitioner);  // as `semap run` makes them
   compile::Compiler compiler(world, config.makeInferenceBackend());
   createOutputFolder(o.out);
   std::string stem = std::filesystem::path(o.file).stem().string();
@@ -145,7 +138,7 @@ int runStats(const CompileOptions& o, const GlobalOptions& options) {
   world::WorldModel world = dsl::loadWorldOrThrow(o.file);
   PluginChoices flags;
   flags.partitioner = o.partitioner;
-  auto parts = partitionsFor(world, runConfigFor(options.configFile, options.overrides, flags));
+  auto parts = compile::makePartitions(world, runConfigFor(options.configFile, options.overrides, flags).partitioner);
   world::Partition whole{"whole", {}, {}};
   for (size_t q = 0; q < world.placements.size(); ++q) whole.placements.push_back(static_cast<int>(q));
   std::vector<compile::PartitionSize> sizes;

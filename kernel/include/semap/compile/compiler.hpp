@@ -23,6 +23,10 @@
 #include "semap/pomdp/model.hpp"
 #include "semap/world/world_model.hpp"
 
+namespace semap {
+struct PluginSelection;  // semap/plugin/config.hpp
+}
+
 namespace semap::compile {
 
 /// The knowledge layer's global belief (Eqs. 4–5): per object, a distribution
@@ -123,6 +127,10 @@ struct CompiledPartition {
 /// Checked: every placement in exactly one partition (ModelError otherwise).
 std::vector<world::Partition> makePartitions(const world::WorldModel& world, const std::string& partitionerOverride = {},
                                              const ParamSet& overrideValues = {});
+/// The partitions a run uses (`semap run`, `compile`, `stats`): the run
+/// configuration's partitioner with its values when the configuration names
+/// one (its `location` is set), else the world's own.
+std::vector<world::Partition> makePartitions(const world::WorldModel& world, const PluginSelection& configured);
 
 /// Sizes of a partition's model without building it (for `semap stats`).
 struct PartitionSize {
