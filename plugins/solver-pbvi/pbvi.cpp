@@ -86,7 +86,12 @@ SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& in
   const ParamSet p = effectiveParams(parameters(), params_);
   pomdp::TerminationWatch watch(termination);
   SolveResult result;
-  const pomdp::BackupContext ctx(model);
+  // on a model of millions of states the tables alone may outlast the limit
+  const auto tables = pomdp::buildBackupContext(model, watch);
+  if (!tables)
+    return stoppedDuringSetUp(model, initialBelief, watch.interruption(), watch.seconds(),
+                              "building the backup tables");
+  const pomdp::BackupContext& ctx = *tables;
   const int S = ctx.numStates();
   if (initialBelief.size() != S)
     throw ModelError("pbvi: the initial belief has " + std::to_string(initialBelief.size()) + " entries, the model " +
@@ -107,7 +112,7 @@ SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& in
   const int policyDepth = std::clamp(static_cast<int>(std::ceil(2.0 / (1.0 - ctx.discount()))), 10, 200);
   std::vector<AlphaVector> gamma;
   if (p.getString("initial") == "blind")
-    gamma = pomdp::blindPolicyVectors(ctx);
+    gamma = pomdp::blindPolicyVectors(ctx, 1e-8, 100000, [&] { return watch.interrupted(); });
   else
     gamma.push_back(pomdp::minRewardVector(ctx));
   pomdp::removeDuplicateVectors(gamma);

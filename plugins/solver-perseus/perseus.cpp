@@ -74,7 +74,12 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
   const ParamSet p = effectiveParams(parameters(), params_);
   pomdp::TerminationWatch watch(termination);
   SolveResult result;
-  const pomdp::BackupContext ctx(model);
+  // on a model of millions of states the tables alone may outlast the limit
+  const auto tables = pomdp::buildBackupContext(model, watch);
+  if (!tables)
+    return stoppedDuringSetUp(model, initialBelief, watch.interruption(), watch.seconds(),
+                              "building the backup tables");
+  const pomdp::BackupContext& ctx = *tables;
   const int S = ctx.numStates();
   if (initialBelief.size() != S)
     throw ModelError("perseus: the initial belief has " + std::to_string(initialBelief.size()) + " entries, the model " +
@@ -102,7 +107,7 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
 
   std::vector<AlphaVector> V;
   if (p.getString("initial") == "blind")
-    V = pomdp::blindPolicyVectors(ctx);
+    V = pomdp::blindPolicyVectors(ctx, 1e-8, 100000, [&] { return watch.interrupted(); });
   else
     V.push_back(pomdp::minRewardVector(ctx));
   AlphaMatrix Vm(V);

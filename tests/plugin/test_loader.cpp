@@ -241,7 +241,7 @@ TEST(Loader, ManifestRoundTripsEveryField) {
   ASSERT_EQ(back.parameters.size(), 5u);
   EXPECT_EQ(back.parameters[0].name, "fail");
   EXPECT_EQ(back.parameters[0].type, ParamType::Choice);
-  EXPECT_EQ(back.parameters[0].choices.size(), 8u);
+  EXPECT_EQ(back.parameters[0].choices.size(), 9u);
   EXPECT_EQ(back.parameters[4].name, "policy");
   EXPECT_EQ(back.parameters[1].type, ParamType::Int);
   EXPECT_EQ(std::get<int64_t>(back.parameters[1].defaultValue), 42);
@@ -344,6 +344,23 @@ TEST(Guard, ForeignExceptionsBecomePluginErrorsNamingThePlugin) {
   }
   params.set("fail", std::string("configure"));
   EXPECT_THROW(solver->configure(params), PluginError);
+}
+
+TEST(Guard, RunningOutOfMemoryIsAModelTooLargeNotAPluginBug) {
+  auto solver = guard(std::dynamic_pointer_cast<Solver>(loadPluginFile(fixture("good"))));
+  pomdp::Model m = twoStateModel();
+  ParamSet params;
+  params.set("fail", std::string("memory"));
+  solver->configure(params);
+  try {
+    solver->solve(m, m.initialBelief, {}, 1);
+    FAIL();
+  } catch (const PluginError& e) {
+    FAIL() << "a PluginError (exit 3, the plugin's fault): " << e.what();
+  } catch (const ModelError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("plugin 'fixture': solve() ran out of memory (std::bad_alloc)"));
+    EXPECT_THAT(e.what(), HasSubstr("--memory MB"));
+  }
 }
 
 TEST(Guard, ConfigureFillsDefaultsAndRefusesBadValues) {

@@ -26,11 +26,12 @@ struct CliResult {
   std::string out, err;
 };
 
-CliResult runCli(const std::string& args) {
+/// Runs semap with `args`; `shell` (e.g. "ulimit -v 400000; ") goes before it.
+CliResult runCli(const std::string& args, const std::string& shell = "") {
   const fs::path dir = fs::temp_directory_path() / ("semap_pomdp_cli_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const std::string cmd = std::string(SEMAP_CLI) + " " + args + " >" + (dir / "out").string() + " 2>" +
-                          (dir / "err").string();
+  const std::string cmd =
+      shell + std::string(SEMAP_CLI) + " " + args + " >" + (dir / "out").string() + " 2>" + (dir / "err").string();
   const int status = std::system(cmd.c_str());
   auto slurp = [](const fs::path& p) {
     std::ifstream in(p);
@@ -151,7 +152,43 @@ TEST(PomdpCli, SolveNeverWritesThePolicyOverItsInput) {
   std::stringstream after;
   after << in.rdbuf();
   EXPECT_EQ(after.str(), before) << "the model file was overwritten";
-  EXPECT_EQ(runCli("solve '" + copy.string() + "' --timeout 1 -o ''").code, 1) << "an empty file name";
+  // an empty file name is refused by the command line itself (usage, exit 2)
+  const auto empty = runCli("solve '" + copy.string() + "' --timeout 1 -o ''");
+  EXPECT_EQ(empty.code, 2) << empty.err;
+  EXPECT_NE(empty.err.find("--output: empty value"), std::string::npos) << empty.err;
+}
+
+TEST(PomdpCli, AModelTooLargeForTheMemoryIsAnErrorNamingTheFileNotACrash) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ulimit -v and AddressSanitizer's shadow memory do not mix";
+#else
+  // 120 bytes that declare five million states: the reader's tables need more
+  // than the 400 MB the shell allows (the error was "internal error: std::bad_alloc", exit 4)
+  const fs::path big = scratch("five-million.pomdp");
+  {
+    std::ofstream out(big);
+    out << "discount: 0.95\nvalues: reward\nstates: 5000000\nactions: 2\nobservations: 2\n"
+           "T: * identity\nO: * uniform\nR: * : * : * : * 1\n";
+  }
+  const auto r = runCli("solve '" + big.string() + "' --timeout 5", "ulimit -v 400000; ");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find(big.string() + ": error: out of memory while reading the model"), std::string::npos) << r.err;
+#endif
+}
+
+TEST(PomdpCli, AnEmptyOptionValueIsAUsageError) {
+  // CLI11 alone would leave `--timeout ""` unset (no limit) and take `--solver ""` for the default
+  for (const std::string option : {"--timeout", "--solver", "--precision", "--memory"}) {
+    const auto r = runCli("solve '" + tigerFile() + "' " + option + " ''");
+    EXPECT_EQ(r.code, 2) << option << ": " << r.err;
+    EXPECT_NE(r.err.find(option + ": empty value"), std::string::npos) << r.err;
+  }
+  const auto global = runCli("--seed 3 --set '' solve '" + tigerFile() + "'");
+  EXPECT_EQ(global.code, 2) << global.err;
+  EXPECT_NE(global.err.find("--set: empty value"), std::string::npos) << global.err;
+  const auto positional = runCli("evaluate '" + tigerFile() + "' ''");
+  EXPECT_EQ(positional.code, 2) << positional.err;
+  EXPECT_NE(positional.err.find("policy: empty value"), std::string::npos) << positional.err;
 }
 
 TEST(PomdpCli, SolveRefusesANegativeIterationLimitAndOverflowingRewards) {

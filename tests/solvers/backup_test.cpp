@@ -88,6 +88,39 @@ TEST(InitialBounds, BlindAndMinReward) {
   const AlphaVector v0 = minRewardVector(ctx);
   EXPECT_NEAR(v0.values[0], -2000.0, 1e-9);
   EXPECT_EQ(v0.action, 0);  // listen has the best worst case
+  // from the model alone: the same vector
+  const AlphaVector fromModel = minRewardVector(m);
+  EXPECT_EQ(fromModel.values, v0.values);
+  EXPECT_EQ(fromModel.action, v0.action);
+}
+
+TEST(InitialBounds, BlindVectorsStoppedEarlyAreStillLowerBounds) {
+  const Model m = tigerModel();
+  const BackupContext ctx(m);
+  const auto full = blindPolicyVectors(ctx);
+  for (int iterations : {0, 1, 5}) {
+    int asked = 0;
+    const auto early = blindPolicyVectors(ctx, 1e-8, 100000, [&] { return asked++ >= iterations; });
+    ASSERT_EQ(early.size(), full.size());
+    for (size_t k = 0; k < full.size(); ++k) {
+      EXPECT_EQ(early[k].action, full[k].action);
+      EXPECT_TRUE((early[k].values.array() <= full[k].values.array() + 1e-9).all()) << iterations;
+      EXPECT_TRUE((early[k].values.array() >= -2000.0 - 1e-9).all()) << iterations;
+    }
+    if (iterations == 0) {
+      EXPECT_NEAR(early[1].values[0], -2000.0, 1e-9);  // min R(., open-left) / (1 - gamma)
+    }
+  }
+}
+
+TEST(BackupContext, StopsWhileBuildingWhenAsked) {
+  const Model m = semap::testing::largeIdleModel(20000);
+  int asked = 0;
+  EXPECT_THROW(BackupContext(m, [&] { return ++asked > 3; }), Interrupted);
+  EXPECT_EQ(asked, 4);  // asked before the first action and every 4096 states, then stopped at once
+  const BackupContext whole(m, [] { return false; });
+  EXPECT_EQ(whole.possibleObservations(0).size(), 2u);
+  EXPECT_NEAR(whole.projection(0, 1).coeff(7, 7), 0.5, 1e-12);
 }
 
 TEST(Backup, TigerPointBasedValueIterationReachesOptimum) {

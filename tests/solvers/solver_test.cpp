@@ -196,6 +196,37 @@ TEST_P(SolverPlugin, RejectsABeliefOfTheWrongSize) {
   EXPECT_THROW(solver->solve(m, pomdp::Vector::Ones(3) / 3, {}, 1), Error);
 }
 
+// Every in-tree solver: set-up on a large model heeds the limits
+class SolverSetUp : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SolverSetUp, ALimitReachedWhileTheTablesAreBuiltGivesTheWorstRewardVector) {
+  // a 120-byte .pomdp can declare millions of states: `--timeout 2` ran 14 s
+  // of set-up before the first check of the clock
+  auto solver = loadSolverPlugin(GetParam());
+  configure(*solver);
+  const pomdp::Model m = semap::testing::largeIdleModel(400000);
+  pomdp::Termination t;
+  t.timeLimitSeconds = 1e-3;  // far less than 800 000 table rows take
+  const SolveResult r = solver->solve(m, m.initialBelief, t, 1);
+  EXPECT_EQ(r.status, pomdp::SolveStatus::TimeLimit) << r.message;
+  ASSERT_EQ(r.policy.size(), 1u);
+  EXPECT_EQ(r.policy.vectors[0].action, 0);  // "stay": its worst reward is the best
+  EXPECT_EQ(r.lowerBound, 0.0);
+  EXPECT_NE(r.message.find("while building the backup tables"), std::string::npos) << r.message;
+
+  // a cancel flag (Ctrl-C, --memory) already set: the same at once
+  std::atomic<bool> cancel{true};
+  pomdp::Termination c;
+  c.cancel = &cancel;
+  const SolveResult rc = solver->solve(m, m.initialBelief, c, 1);
+  EXPECT_EQ(rc.status, pomdp::SolveStatus::Cancelled) << rc.message;
+  ASSERT_EQ(rc.policy.size(), 1u);
+  EXPECT_EQ(rc.lowerBound, 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, SolverSetUp, ::testing::Values("pbvi", "perseus", "sarsop"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
 INSTANTIATE_TEST_SUITE_P(PointBased, SolverPlugin, ::testing::Values("pbvi", "perseus"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 

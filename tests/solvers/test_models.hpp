@@ -34,6 +34,34 @@ inline pomdp::Model tigerModel() {
   return m;
 }
 
+/// A model of `states` states whose tables take a solver's set-up long to
+/// build (a few hundred ms for 400 000): two actions that leave the state as it
+/// is, "stay" earning 1 and "idle" 0, and two observations of probability 1/2
+/// each. V*(b) = 1 / (1 - gamma) = 20; min R / (1 - gamma) = 0.
+inline pomdp::Model largeIdleModel(int states) {
+  pomdp::Model m;
+  m.name = "large-idle";
+  for (int s = 0; s < states; ++s) m.stateNames.push_back("s" + std::to_string(s));
+  m.actionNames = {"stay", "idle"};
+  m.observationNames = {"heads", "tails"};
+  pomdp::SparseMatrix identity(states, states);
+  identity.setIdentity();
+  pomdp::SparseMatrix coin(states, 2);
+  std::vector<Eigen::Triplet<double>> halves;
+  for (int s = 0; s < states; ++s) {
+    halves.emplace_back(s, 0, 0.5);
+    halves.emplace_back(s, 1, 0.5);
+  }
+  coin.setFromTriplets(halves.begin(), halves.end());
+  m.transition = {identity, identity};
+  m.observation = {coin, coin};
+  m.reward = Eigen::MatrixXd::Zero(states, 2);
+  m.reward.col(0).setOnes();
+  m.discount = 0.95;
+  m.initialBelief = pomdp::Vector::Constant(states, 1.0 / states);
+  return m;
+}
+
 /// A room: `waypoints` places the robot moves between (deterministically, cost
 /// `moveCost`), and `objects` objects each at one waypoint or "none". "look"
 /// (cost `lookCost`) reports per object "yes" with 0.8 when it is at the robot's

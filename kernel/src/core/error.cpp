@@ -9,5 +9,6 @@ InputError::~InputError() = default;
 PluginError::~PluginError() = default;
 ModelError::~ModelError() = default;
 PrecisionError::~PrecisionError() = default;
+Interrupted::~Interrupted() = default;
 
 }  // namespace semap

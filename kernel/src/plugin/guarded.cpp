@@ -4,6 +4,7 @@
 #include <boost/core/demangle.hpp>
 
 #include <cmath>
+#include <new>
 #include <set>
 
 #include "semap/core/diagnostics.hpp"
@@ -63,6 +64,14 @@ auto guarded(const std::string& plugin, const char* call, F&& f) -> decltype(f()
     throw ModelError(naming(plugin, e.what()));
   } catch (const Error& e) {
     throw PluginError(plugin, std::string(call) + " threw semap::Error: " + e.what());
+  } catch (const std::bad_alloc&) {
+    // the machine's limit, not the plugin's bug: a model or program too large
+    throw ModelError(naming(
+        plugin, std::string(call) + " ran out of memory (std::bad_alloc): the input is too " +
+                    "large for this machine's memory" +
+                    (std::string(call) == "solve()" ? "; --memory MB (or [solver] memory) stops a solve with its best "
+                                                      "policy before the memory runs out"
+                                                    : std::string())));
   } catch (const std::exception& e) {
     throw PluginError(plugin, std::string(call) + " threw " + boost::core::demangle(typeid(e).name()) + ": " +
                                   e.what());

@@ -1,10 +1,14 @@
 #include "semap/plugin/plugin.hpp"
 
+#include <iomanip>
+#include <sstream>
+
 #include "semap/core/diagnostics.hpp"
 #include "semap/core/error.hpp"
 #include "semap/plugin/inference.hpp"
 #include "semap/plugin/partitioner.hpp"
 #include "semap/plugin/solver.hpp"
+#include "semap/pomdp/backup.hpp"
 
 namespace semap {
 
@@ -15,6 +19,21 @@ Plugin::~Plugin() = default;
 Solver::~Solver() = default;
 InferenceBackend::~InferenceBackend() = default;
 Partitioner::~Partitioner() = default;
+
+SolveResult stoppedDuringSetUp(const pomdp::Model& model, const pomdp::Vector& initialBelief, pomdp::SolveStatus status,
+                               double seconds, const std::string& during) {
+  SolveResult result;
+  result.status = status;
+  result.policy.numStates = model.numStates();
+  result.policy.vectors.push_back(pomdp::minRewardVector(model));
+  result.lowerBound = result.policy.value(initialBelief);
+  result.seconds = seconds;
+  std::ostringstream note;
+  note << "stopped while " << during << ", after " << std::setprecision(3) << seconds
+       << " s: the policy is the one vector min R / (1 - gamma)";
+  result.message = note.str();
+  return result;
+}
 
 std::string toString(Category category) {
   switch (category) {

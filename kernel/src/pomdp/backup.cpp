@@ -42,7 +42,9 @@ Vector SparseBelief::dense(int numStates) const {
 
 // ---- BackupContext ------------------------------------------------------------
 
-BackupContext::BackupContext(const Model& model)
+BackupContext::BackupContext(const Model& model) : BackupContext(model, std::function<bool()>()) {}
+
+BackupContext::BackupContext(const Model& model, const std::function<bool()>& stop)
     : model_(&model),
       numStates_(model.numStates()),
       numActions_(model.numActions()),
@@ -68,12 +70,20 @@ BackupContext::BackupContext(const Model& model)
   possible_.resize(A);
   reward_.resize(A);
   std::vector<std::vector<Eigen::Triplet<double>>> triplets(O);
+  auto checkStop = [&] {
+    if (stop && stop())
+      throw Interrupted("backup: stopped while building the tables of '" + model.name + "' (" + std::to_string(S) +
+                        " states)");
+  };
+  constexpr int kStatesPerCheck = 4096;
   for (int a = 0; a < A; ++a) {
+    checkStop();
     reward_[a] = model.reward.col(a);
     for (auto& t : triplets) t.clear();
     const SparseMatrix& T = model.transition[a];
     const SparseMatrix& Ob = model.observation[a];
     for (int s = 0; s < S; ++s) {
+      if ((s + 1) % kStatesPerCheck == 0) checkStop();
       for (SparseMatrix::InnerIterator t(T, s); t; ++t) {
         if (t.value() == 0) continue;
         const int next = static_cast<int>(t.col());
@@ -82,6 +92,7 @@ BackupContext::BackupContext(const Model& model)
       }
     }
     for (int o = 0; o < O; ++o) {
+      checkStop();
       SparseMatrix& M = projection_[static_cast<size_t>(a) * O + o];
       M.resize(S, S);
       M.setFromTriplets(triplets[o].begin(), triplets[o].end());
@@ -593,6 +604,11 @@ void prunePointwiseDominated(std::vector<AlphaVector>& gamma, double epsilon) {
 }
 
 std::vector<AlphaVector> blindPolicyVectors(const BackupContext& context, double tolerance, int maxIterations) {
+  return blindPolicyVectors(context, tolerance, maxIterations, std::function<bool()>());
+}
+
+std::vector<AlphaVector> blindPolicyVectors(const BackupContext& context, double tolerance, int maxIterations,
+                                            const std::function<bool()>& stop) {
   const double g = context.discount();
   const size_t numFactors = context.model().informationRewards.size();
   std::vector<AlphaVector> result;
@@ -606,6 +622,7 @@ std::vector<AlphaVector> blindPolicyVectors(const BackupContext& context, double
     alpha.irChoices.assign(numFactors, -1);
     alpha.values = Vector::Constant(context.numStates(), r.minCoeff() / (1.0 - g));
     for (int it = 0; it < maxIterations; ++it) {
+      if (stop && stop()) break;  // every iterate is a lower bound
       next = r;
       next.noalias() += g * (context.transition(a) * alpha.values);
       const double change = (next - alpha.values).cwiseAbs().maxCoeff();
@@ -617,18 +634,21 @@ std::vector<AlphaVector> blindPolicyVectors(const BackupContext& context, double
   return result;
 }
 
-AlphaVector minRewardVector(const BackupContext& context) {
+AlphaVector minRewardVector(const BackupContext& context) { return minRewardVector(context.model()); }
+
+AlphaVector minRewardVector(const Model& model) {
+  const auto& R = model.reward;
+  if (R.size() == 0) throw ModelError("the model '" + model.name + "' has no rewards");
   AlphaVector alpha;
-  alpha.values = Vector::Constant(context.numStates(), context.minDomainReward() / (1.0 - context.discount()));
+  alpha.values = Vector::Constant(R.rows(), R.minCoeff() / (1.0 - model.discount));
   // the action whose worst reward is highest: executing it forever earns at least the vector
-  const auto& R = context.model().reward;
   double best = -std::numeric_limits<double>::infinity();
-  for (int a = 0; a < context.numActions(); ++a)
+  for (Eigen::Index a = 0; a < R.cols(); ++a)
     if (R.col(a).minCoeff() > best) {
       best = R.col(a).minCoeff();
-      alpha.action = a;
+      alpha.action = static_cast<int>(a);
     }
-  alpha.irChoices.assign(context.model().informationRewards.size(), -1);
+  alpha.irChoices.assign(model.informationRewards.size(), -1);
   return alpha;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <memory>
 #include <string>
 #include <unordered_map>
 
@@ -178,6 +179,18 @@ std::optional<SolveStatus> TerminationWatch::reason(int64_t iterations) const {
   if (clock_.seconds() >= termination_.timeLimitSeconds) return SolveStatus::TimeLimit;
   if (iterations >= termination_.maxIterations) return SolveStatus::IterationLimit;
   return std::nullopt;
+}
+
+SolveStatus TerminationWatch::interruption() const {
+  return termination_.cancel && termination_.cancel->load() ? SolveStatus::Cancelled : SolveStatus::TimeLimit;
+}
+
+std::unique_ptr<const BackupContext> buildBackupContext(const Model& model, const TerminationWatch& watch) {
+  try {
+    return std::make_unique<const BackupContext>(model, [&] { return watch.interrupted(); });
+  } catch (const Interrupted&) {
+    return nullptr;
+  }
 }
 
 bool TerminationWatch::interrupted() const {

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <new>
 
 #include "semap/core/error.hpp"
 #include "semap/pomdp/factored.hpp"
@@ -53,17 +54,23 @@ ModelFormat detectModelFormat(const std::string& path) {
 }
 
 Model readModelFile(const std::string& path, double tolerance) {
-  if (detectModelFormat(path) == ModelFormat::Cassandra) {
-    PomdpReadOptions options;
-    options.tolerance = tolerance;
-    return readPomdpFile(path, options);
-  }
   try {
-    return toFlat(readPomdpxFile(path, tolerance));
-  } catch (const ModelError& e) {
-    // a table that does not fit its variables, or a joint model too large
-    const std::string what = e.what();
-    throw InputError(what.rfind(path, 0) == 0 ? what : path + ": error: " + what);
+    if (detectModelFormat(path) == ModelFormat::Cassandra) {
+      PomdpReadOptions options;
+      options.tolerance = tolerance;
+      return readPomdpFile(path, options);
+    }
+    try {
+      return toFlat(readPomdpxFile(path, tolerance));
+    } catch (const ModelError& e) {
+      // a table that does not fit its variables, or a joint model too large
+      const std::string what = e.what();
+      throw InputError(what.rfind(path, 0) == 0 ? what : path + ": error: " + what);
+    }
+  } catch (const std::bad_alloc&) {
+    // e.g. a 120-byte file declaring ten million states with dense rows
+    throw InputError(path +
+                     ": error: out of memory while reading the model: it is too large for this machine's memory");
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,17 @@ int main(int argc, char** argv) {
   cli::registerOnlineCommand(app, options);
 #endif
 
+  // `--timeout ""` would leave an optional unset and `--solver ""` pick the
+  // default, silently: an empty value is a usage error wherever one is taken
+  const CLI::Validator notEmpty(
+      [](std::string& text) { return text.empty() ? std::string("empty value") : std::string(); }, "", "not empty");
+  std::vector<CLI::App*> apps{&app};
+  for (size_t k = 0; k < apps.size(); ++k) {
+    for (CLI::Option* option : apps[k]->get_options())
+      if (option->get_type_size() != 0) option->check(notEmpty);
+    for (CLI::App* sub : apps[k]->get_subcommands({})) apps.push_back(sub);
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -111,6 +123,10 @@ int main(int argc, char** argv) {
     std::string path = e.path1().string();
     if (path.size() > 80) path = path.substr(0, 77) + "...";
     std::cerr << "semap: error: " << (path.empty() ? std::string() : path + ": ") << e.code().message() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    // a model, program or world too large for this machine: the input's size, not a defect
+    std::cerr << "semap: error: out of memory (std::bad_alloc): the input is too large for this machine's memory\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "semap: internal error: " << e.what() << "\n";

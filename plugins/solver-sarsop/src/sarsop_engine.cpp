@@ -16,8 +16,8 @@ constexpr size_t kParallelWork = 20000;
 constexpr double kMinPruneGrowth = 32;
 }  // namespace
 
-SarsopEngine::SarsopEngine(const pomdp::Model& model, SarsopOptions options)
-    : model_(model), options_(options), context_(model), lower_(model.numStates()), tree_(model.numActions()) {}
+SarsopEngine::SarsopEngine(const pomdp::Model& model, SarsopOptions options, const std::function<bool()>& stop)
+    : model_(model), options_(options), context_(model, stop), lower_(model.numStates()), tree_(model.numActions()) {}
 
 bool SarsopEngine::useParallel(size_t work) const {
   return options_.parallel && !parallel::serial() && work >= kParallelWork;
@@ -53,7 +53,11 @@ void SarsopEngine::initialiseNode(int node) {
   if (context_.hasInformationRewards()) n.irValue = pomdp::bestInformationChoices(context_, n.belief, n.irChoices);
 }
 
-void SarsopEngine::initialise(const pomdp::Vector& initialBelief, double timeLimit) {
+void SarsopEngine::initialise(const pomdp::Vector& initialBelief, const pomdp::Stopwatch& clock,
+                              const pomdp::Termination& termination) {
+  const double timeLimit = termination.timeLimitSeconds;
+  // an early end of either iteration leaves a valid bound
+  auto stop = [&] { return (termination.cancel && termination.cancel->load()) || clock.seconds() >= timeLimit; };
   const int S = model_.numStates();
   if (initialBelief.size() != S) {
     std::ostringstream msg;
@@ -69,12 +73,13 @@ void SarsopEngine::initialise(const pomdp::Vector& initialBelief, double timeLim
   }
 
   // lower bound: the blind policies, one vector per action
-  for (const auto& alpha : pomdp::blindPolicyVectors(context_, 1e-9)) lower_.add(alpha.values, alpha.action, alpha.irChoices, -1);
+  for (const auto& alpha : pomdp::blindPolicyVectors(context_, 1e-9, 100000, stop))
+    lower_.add(alpha.values, alpha.action, alpha.irChoices, -1);
   sizeAtLastPrune_ = lower_.size();
 
   // upper bound: corner values from the fast informed bound
-  const Eigen::MatrixXd Q = fastInformedBound(context_, options_.fibTolerance,
-                                              options_.fibTimeFraction * timeLimit, &stats_.fib);
+  const Eigen::MatrixXd Q =
+      fastInformedBound(context_, options_.fibTolerance, options_.fibTimeFraction * timeLimit, &stats_.fib, stop);
   upper_ = UpperBound(Q.rowwise().maxCoeff());
 
   valueMax_ = upper_.corners().maxCoeff();
@@ -215,7 +220,7 @@ SolveResult SarsopEngine::solve(const pomdp::Vector& initialBelief, const pomdp:
   const pomdp::Stopwatch clock;
   const double timeLimit = termination.timeLimitSeconds;
   SolveResult result;
-  initialise(initialBelief, timeLimit);
+  initialise(initialBelief, clock, termination);
   stats_.setupSeconds = clock.seconds();
 
   double lastReport = -1e300;

@@ -54,10 +54,13 @@ struct SarsopStatistics {
 /// One SARSOP solve of one model.
 class SarsopEngine {
  public:
-  /// The model must outlive the engine. Throws ModelError on an inconsistent model.
-  SarsopEngine(const pomdp::Model& model, SarsopOptions options);
+  /// The model must outlive the engine. Throws ModelError on an inconsistent
+  /// model, and semap::Interrupted when `stop` answers true while the backup
+  /// tables are built (a very large model under a limit).
+  SarsopEngine(const pomdp::Model& model, SarsopOptions options, const std::function<bool()>& stop = {});
 
-  /// Runs until the gap at b0 is at most termination.precision, or a limit.
+  /// Runs until the gap at b0 is at most termination.precision, or a limit;
+  /// the set-up (blind policies, fast informed bound) heeds the limits too.
   SolveResult solve(const pomdp::Vector& initialBelief, const pomdp::Termination& termination,
                     const Solver::ProgressCallback& progress = {});
 
@@ -75,7 +78,8 @@ class SarsopEngine {
 
  private:
   // --- sarsop_engine.cpp
-  void initialise(const pomdp::Vector& initialBelief, double timeLimit);
+  void initialise(const pomdp::Vector& initialBelief, const pomdp::Stopwatch& clock,
+                  const pomdp::Termination& termination);
   void initialiseNode(int node);
   double refreshLower(int node);
   double refreshUpper(int node);

@@ -2,6 +2,7 @@
 // point around SarsopEngine.
 
 #include "sarsop_engine.hpp"
+#include "semap/core/error.hpp"
 #include "semap/plugin/descriptor.hpp"
 #include "semap/plugin/solver.hpp"
 
@@ -77,8 +78,19 @@ class SarsopSolver : public Solver {
                     const ProgressCallback& progress) override {
     pomdp::Termination t = termination;
     if (precision_ != kDefaultPrecision) t.precision = precision_;
-    SarsopEngine engine(model, options_);
-    return engine.solve(initialBelief, t, progress);
+    const pomdp::TerminationWatch watch(t);
+    try {
+      SarsopEngine engine(model, options_, [&] { return watch.interrupted(); });
+      // the engine's clock starts now: what the tables took comes off its limit
+      pomdp::Termination rest = t;
+      rest.timeLimitSeconds = t.timeLimitSeconds - watch.seconds();
+      SolveResult result = engine.solve(initialBelief, rest, progress);
+      result.seconds = watch.seconds();
+      return result;
+    } catch (const Interrupted&) {
+      return stoppedDuringSetUp(model, initialBelief, watch.interruption(), watch.seconds(),
+                                "building the backup tables");
+    }
   }
 
  private:

@@ -30,7 +30,7 @@ Vector informationRewardBound(const pomdp::Model& model) {
 }  // namespace
 
 Eigen::MatrixXd fastInformedBound(const pomdp::BackupContext& context, double tolerance, double timeLimitSeconds,
-                                  FibReport* report) {
+                                  FibReport* report, const std::function<bool()>& stop) {
   const pomdp::Stopwatch clock;
   const int S = context.numStates(), A = context.numActions();
   const double g = context.discount();
@@ -54,7 +54,7 @@ Eigen::MatrixXd fastInformedBound(const pomdp::BackupContext& context, double to
     const double change = (next - V).cwiseAbs().maxCoeff();
     V.swap(next);
     ++local.mdpIterations;
-    if (change < tolerance || clock.seconds() > 0.3 * timeLimitSeconds) break;
+    if (change < tolerance || clock.seconds() > 0.3 * timeLimitSeconds || (stop && stop())) break;
   }
   // Q_MDP = R + g T V >= Q_FIB: the start of the FIB iteration.
   for (int a = 0; a < A; ++a) {
@@ -76,7 +76,7 @@ Eigen::MatrixXd fastInformedBound(const pomdp::BackupContext& context, double to
     Q.swap(Qnext);
     ++local.fibIterations;
     if (local.residual < tolerance) break;
-    if (clock.seconds() > timeLimitSeconds) {
+    if (clock.seconds() > timeLimitSeconds || (stop && stop())) {
       local.complete = false;
       break;
     }

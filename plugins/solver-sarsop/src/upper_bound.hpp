@@ -43,8 +43,9 @@ struct FibReport {
 /// and the operator is monotone), so stopping early on time is safe. With IR
 /// factors each state's reward gains every factor's best commit reward there
 /// (commit to the true value). Returns Q as |S| x |A|.
+/// `stop` (may be empty) is asked after each iteration, as the time limit is.
 Eigen::MatrixXd fastInformedBound(const pomdp::BackupContext& context, double tolerance, double timeLimitSeconds,
-                                  FibReport* report = nullptr);
+                                  FibReport* report = nullptr, const std::function<bool()>& stop = {});
 
 /// The sawtooth upper bound.
 class UpperBound {

@@ -69,4 +69,14 @@ class SEMAP_ERROR_VISIBLE PrecisionError : public ModelError {
   ~PrecisionError() override;
 };
 
+/// Work stopped by its caller's limit (a time limit, a cancel flag) before it
+/// had any result to return, e.g. a solver's set-up on a very large model.
+/// Meant to be caught by the code that set the limit (a solver returns its
+/// fallback policy); one that escapes a plugin call is the plugin's bug.
+class SEMAP_ERROR_VISIBLE Interrupted : public Error {
+ public:
+  using Error::Error;
+  ~Interrupted() override;
+};
+
 }  // namespace semap

@@ -48,4 +48,14 @@ class SEMAP_VISIBLE Solver : public Plugin {
                             const ProgressCallback& progress = {}) = 0;
 };
 
+/// What a solver returns when its limit (the time limit, the cancel flag that
+/// Ctrl-C and --memory raise) stopped it in its set-up, before it had a value
+/// function of its own: e.g. a BackupContext built with a stop test that threw
+/// semap::Interrupted on a model of millions of states. The policy is the
+/// single vector min R / (1 - gamma) (a lower bound whatever the model), its
+/// value at `initialBelief` the lower bound, the message says where it
+/// stopped (`during`, e.g. "building the backup tables"); the status says why.
+SolveResult stoppedDuringSetUp(const pomdp::Model& model, const pomdp::Vector& initialBelief, pomdp::SolveStatus status,
+                               double seconds, const std::string& during);
+
 }  // namespace semap

@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <unordered_map>
 #include <vector>
@@ -49,6 +50,11 @@ class BackupContext {
   /// observation o, the observations possible after each action, the reward
   /// columns and the IR reward vectors. Throws ModelError on inconsistent sizes.
   explicit BackupContext(const Model& model);
+  /// The same, asking `stop` before each action's tables and every few
+  /// thousand states: when it answers true the construction ends with
+  /// semap::Interrupted (a solver's set-up on a very large model under a time
+  /// limit or a cancel flag; the solver then returns minRewardPolicy()).
+  BackupContext(const Model& model, const std::function<bool()>& stop);
 
   /// The model the context was built from.
   const Model& model() const { return *model_; }
@@ -186,8 +192,16 @@ void prunePointwiseDominated(std::vector<AlphaVector>& gamma, double epsilon = 1
 /// the largest change is below `tolerance` (IR choices null). One vector per action.
 std::vector<AlphaVector> blindPolicyVectors(const BackupContext& context, double tolerance = 1e-8,
                                             int maxIterations = 100000);
+/// The same, ending the iteration early when `stop` answers true (asked
+/// before each iteration): each iterate is a lower bound, since the
+/// iteration starts from min R(.,a) / (1 - gamma), so an early end is safe.
+std::vector<AlphaVector> blindPolicyVectors(const BackupContext& context, double tolerance, int maxIterations,
+                                            const std::function<bool()>& stop);
 /// The single vector min_{s,a} R(s,a) / (1 - gamma) of Perseus (IR choices null).
 AlphaVector minRewardVector(const BackupContext& context);
+/// The same from the model alone (no BackupContext needed): a solver stopped
+/// before its set-up ended returns this as its policy.
+AlphaVector minRewardVector(const Model& model);
 
 // ---- utilities shared by the point-based solver plugins ----------------------
 
@@ -254,6 +268,8 @@ class TerminationWatch {
   std::optional<SolveStatus> reason(int64_t iterations) const;
   /// True when the cancel flag is set or the time is up (checked inside iterations).
   bool interrupted() const;
+  /// Why interrupted() is true: Cancelled when the cancel flag is set, else TimeLimit.
+  SolveStatus interruption() const;
   /// The termination being watched.
   const Termination& termination() const { return termination_; }
 
@@ -261,5 +277,10 @@ class TerminationWatch {
   Termination termination_;
   Stopwatch clock_;
 };
+
+/// The backup tables of `model`, built while `watch` is not interrupted():
+/// null when the time ran out or the cancel flag was set first (a model of
+/// millions of states), and the solver should return stoppedDuringSetUp().
+std::unique_ptr<const BackupContext> buildBackupContext(const Model& model, const TerminationWatch& watch);
 
 }  // namespace semap::pomdp
