@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "semap/core/error.hpp"
@@ -10,6 +14,7 @@
 #include "semap/pomdp/model_file.hpp"
 #include "semap/pomdp/pomdpx.hpp"
 
+namespace fs = std::filesystem;
 using namespace semap;
 using namespace semap::pomdp;
 
@@ -118,8 +123,7 @@ TEST(Pomdpx, ErrorsNameTheLine) {
     parsePomdpx(text, "bad.pomdpx");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("bad.pomdpx:6:", 0), 0u) << e.what();
-    EXPECT_NE(std::string(e.what()).find("unknown variable 'y_0'"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("bad.pomdpx:6:62: error: unknown variable 'y_0'", 0), 0u) << e.what();
   }
   EXPECT_THROW(parsePomdpx("<pomdpx><Discount>2</Discount></pomdpx>", "d"), InputError);
   EXPECT_THROW(parsePomdpx("<pomdpx>", "d"), InputError);
@@ -130,8 +134,7 @@ TEST(Pomdpx, ErrorsNameTheLine) {
     parsePomdpx(twice, "twice.pomdpx");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("twice.pomdpx:3:", 0), 0u) << e.what();
-    EXPECT_NE(std::string(e.what()).find("'u' is named twice"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("twice.pomdpx:3:32: error: the value 'u' is named twice", 0), 0u) << e.what();
   }
 }
 
@@ -222,10 +225,163 @@ TEST(Pomdpx, SizesBeyondTheLimitsAreErrorsNotAllocations) {
     }
     return "accepted";
   };
+  // a count is all of <NumValues>: "+2" is 2 (the next error is a missing element), "2x" is not a count
+  EXPECT_NE(message(model("+2")).find("missing <ObsFunction>"), std::string::npos) << message(model("+2"));
+  EXPECT_NE(message(model("2x")).find("big.pomdpx:2:64: error: <NumValues> must be a positive integer, not '2x'"),
+            std::string::npos)
+      << message(model("2x"));
   EXPECT_EQ(message(model("4000000000")).rfind("big.pomdpx:2:", 0), 0u);
   EXPECT_NE(message(model("4000000000")).find("is more than the reader supports (1000000)"), std::string::npos);
   // 2 actions x 10 000 x 10 000 = 2e8 entries
   const std::string table = message(model("10000"));
   EXPECT_EQ(table.rfind("big.pomdpx:6:1:", 0), 0u) << table;  // at its <Parameter>
   EXPECT_NE(table.find("the table of x_1 has more than 20000000 entries"), std::string::npos) << table;
+  // each <Entry> writes every cell it matches: a few hundred bytes of entries over a table of 2 000 000
+  // cells would take minutes, so the writes of one table have a budget
+  std::string many = model("1000");
+  const std::string entry = "<Entry><Instance>* - -</Instance><ProbTable>identity</ProbTable></Entry>";
+  std::string entries;
+  for (int i = 0; i < 1000; ++i) entries += entry + "\n";
+  many.replace(many.find(entry), entry.size(), entries);
+  const std::string writes = message(many);
+  EXPECT_EQ(writes.rfind("big.pomdpx:16:1: error: the <Entry>s of the table of x_1 write more than 20000000 cells", 0),
+            0u)
+      << writes;
+}
+
+// Every file in tests/pomdp/bad_pomdpx starts with "<!-- expect: LINE:COL <text in the message> -->": a
+// bad value is reported at its own word, with the source line and a caret under it.
+TEST(Pomdpx, BrokenFilesAreRejectedAtTheOffendingWord) {
+  const std::string dir = std::string(SEMAP_SOURCE_DIR) + "/tests/pomdp/bad_pomdpx";
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".pomdpx") continue;
+    ++count;
+    const std::string path = entry.path().string();
+    SCOPED_TRACE(path);
+    std::ifstream in(path);
+    std::vector<std::string> lines;
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(lines.at(0), m, std::regex("<!-- expect: (\\d+):(\\d+) (.*) -->$"))) << lines[0];
+    const int line = std::stoi(m[1].str()), column = std::stoi(m[2].str());
+    try {
+      readPomdpxFile(path);
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path + ":" + m[1].str() + ":" + m[2].str() + ": error: ", 0), 0u) << what;
+      EXPECT_NE(what.find(m[3].str()), std::string::npos) << what;
+      // then the source line and a caret under the column
+      std::istringstream rendered(what);
+      std::string first, quoted, caret;
+      std::getline(rendered, first);
+      std::getline(rendered, quoted);
+      std::getline(rendered, caret);
+      EXPECT_EQ(quoted, "  " + lines.at(static_cast<size_t>(line - 1))) << what;
+      EXPECT_EQ(caret.find('^'), static_cast<size_t>(column + 1)) << what;
+    }
+  }
+  EXPECT_GE(count, 25);
+}
+
+TEST(Pomdpx, AnEarningNullChoiceIsReportedAtItsNumber) {
+  std::ostringstream ss;
+  writePomdpx(room(), ss);
+  std::string text = ss.str();
+  // the ir_reward Func lists the null choice's three zeros last
+  const std::string zeros = " 0 0 0</ValueTable>";
+  const size_t at = text.rfind(zeros);
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, zeros.size(), " 0 2.5 0</ValueTable>");
+  const size_t lineStart = text.rfind('\n', at) + 1;
+  const int line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n')) + 1;
+  const int column = static_cast<int>(at + 3 - lineStart) + 1;  // the "2.5"
+  try {
+    parsePomdpx(text, "ir.pomdpx");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    const std::string where = "ir.pomdpx:" + std::to_string(line) + ":" + std::to_string(column) + ": error: ";
+    EXPECT_EQ(std::string(e.what()).rfind(where + "the null choice of commit_cup must earn 0", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("^~~\n"), std::string::npos) << e.what();  // under all of "2.5"
+  }
+}
+
+TEST(Pomdpx, EntitiesCommentsAndCarriageReturnsKeepTheColumns) {
+  // an entity in a name, a comment inside a table and old Mac line ends
+  const std::string text =
+      "<pomdpx><Discount>0.9</Discount>\r<Variable><StateVar vnamePrev=\"x_0\" vnameCurr=\"x_1\"><ValueEnum>a&amp;b "
+      "c</ValueEnum></StateVar>\r<ObsVar vname=\"o\"><ValueEnum>u v</ValueEnum></ObsVar>\r<ActionVar "
+      "vname=\"act\"><ValueEnum>go</ValueEnum></ActionVar><RewardVar vname=\"r\"/></Variable>\r"
+      "<InitialStateBelief><CondProb><Var>x_0</Var><Parent>null</Parent><Parameter><Entry><Instance>a&amp;b</Instance>"
+      "<ProbTable>1</ProbTable></Entry></Parameter></CondProb></InitialStateBelief>\r"
+      "<StateTransitionFunction><CondProb><Var>x_1</Var><Parent>act x_0</Parent><Parameter><Entry>"
+      "<Instance>* - -</Instance><ProbTable>identity</ProbTable></Entry></Parameter></CondProb></"
+      "StateTransitionFunction>\r<ObsFunction><CondProb><Var>o</Var><Parent>act x_1</Parent><Parameter><Entry>"
+      "<Instance>* * -</Instance><ProbTable>0.5 <!-- a comment -->0.5</ProbTable></Entry><Entry>"
+      "<Instance>go c -</Instance><ProbTable>0.5 0.5x</ProbTable></Entry></Parameter></CondProb></ObsFunction>\r"
+      "<RewardFunction/></pomdpx>\r";
+  try {
+    parsePomdpx(text, "cr.pomdpx");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    // line 7 is the ObsFunction; "0.5x" starts at column 209
+    EXPECT_EQ(std::string(e.what()).rfind("cr.pomdpx:7:209: error: '0.5x' is not a number", 0), 0u) << e.what();
+  }
+  std::string good = text;
+  good.replace(good.find("0.5x"), 4, "0.5");
+  const FactoredModel m = parsePomdpx(good, "cr.pomdpx");
+  EXPECT_EQ(m.stateFactors[0].values, (std::vector<std::string>{"a&b", "c"}));
+  EXPECT_DOUBLE_EQ(m.initialBelief[0][0], 1.0);
+}
+
+TEST(Pomdpx, AnInformationRewardActionVarHasOneFuncWithAChoice) {
+  std::ostringstream ss;
+  writePomdpx(room(), ss);
+  const std::string text = ss.str();
+  auto message = [](const std::string& t) -> std::string {
+    try {
+      parsePomdpx(t, "ir.pomdpx");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  auto where = [](const std::string& t, size_t at) {
+    const int line = static_cast<int>(std::count(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(at), '\n')) + 1;
+    return "ir.pomdpx:" + std::to_string(line) + ":" + std::to_string(at - (t.rfind('\n', at) + 1) + 1) + ": error: ";
+  };
+  // a second Func over commit_cup would add to the first under one choice, not be a second factor
+  const size_t func = text.find("<Func><Var>ir_reward_0</Var>");
+  ASSERT_NE(func, std::string::npos) << text;
+  const size_t funcEnd = text.find("</Func>\n", func) + 8;
+  std::string twice = text;
+  twice.insert(funcEnd, text.substr(func, funcEnd - func));
+  const size_t second = twice.find("<Parent>commit_cup", funcEnd) + 8;
+  EXPECT_EQ(message(twice).rfind(
+                where(twice, second) + "information-reward ActionVar commit_cup already has a reward Func", 0),
+            0u)
+      << message(twice);
+  // only the null choice: no factor is left (the model's validation said so without a place)
+  std::string onlyNull = text;
+  const std::string choices = "<ValueEnum>coke pepsi none null</ValueEnum>";
+  onlyNull.replace(onlyNull.find(choices), choices.size(), "<ValueEnum>null</ValueEnum>");
+  const size_t values = onlyNull.find("<ValueTable>", onlyNull.find("<Var>ir_reward_0</Var>")) + 12;
+  onlyNull.replace(values, onlyNull.find("</ValueTable>", values) - values, "0 0 0");
+  const size_t parent = onlyNull.find("<Parent>commit_cup") + 8;
+  EXPECT_EQ(
+      message(onlyNull).rfind(where(onlyNull, parent) + "information-reward ActionVar commit_cup has no choice", 0), 0u)
+      << message(onlyNull);
+}
+
+TEST(Pomdpx, ARunOfAmpersandsIsReadInLinearTime) {
+  // an '&' that starts no entity stays as it is; looking for its ';' to the end of the text made 3 MB
+  // of '&' take 87 s (0.05 s now), so the bound below is generous
+  std::ostringstream ss;
+  writePomdpx(room(), ss);
+  std::string text = ss.str();
+  text.insert(text.find("<Discount>"), "<Description note=\"" + std::string(3000000, '&') + "\"/>");
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_NO_THROW(parsePomdpx(text, "amp.pomdpx"));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
 }

@@ -31,7 +31,8 @@ namespace semap::pomdp {
 void writePomdpx(const FactoredModel& model, std::ostream& out);
 /// writePomdpx to a file; throws InputError naming the file if it cannot be written.
 void writePomdpxFile(const FactoredModel& model, const std::string& path);
-/// Parses POMDPX text; errors are InputError with `source:line:col`.
+/// Parses POMDPX text; errors are InputError with `source:line:col` of the
+/// offending word (or element), the source line and a caret.
 /// Distributions within `tolerance` of 1 are renormalised.
 FactoredModel parsePomdpx(const std::string& text, const std::string& sourceName, double tolerance = 1e-4);
 /// Reads a POMDPX file; the model's name is the file stem.
