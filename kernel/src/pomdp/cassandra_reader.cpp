@@ -366,13 +366,22 @@ class Parser {
                      " and then " + describe(pos_));
     return probability("a probability");
   }
+  /// A reward in a row or matrix of R.
   double valueIn(const std::string& what, int k, int n) {
     double v;
     if (!tryNumber(pos_, v))
       fail(pos_, "expected " + std::to_string(n) + " numbers for " + what + ", found " + std::to_string(k) +
                      " and then " + describe(pos_));
+    noteReward(pos_, v);
     ++pos_;
     return v;
+  }
+  /// Keeps the reward of largest magnitude and where it is, for the value-range check.
+  void noteReward(size_t at, double v) {
+    if (std::abs(v) > largestReward_) {
+      largestReward_ = std::abs(v);
+      largestRewardAt_ = at;
+    }
   }
   bool keyword(const char* w) {
     if (!atEnd() && !toks_[pos_].colon && word(pos_) == w) {
@@ -523,7 +532,9 @@ class Parser {
       if (isColon(pos_)) {
         ++pos_;
         int o = observationRef();
+        const size_t rewardAt = pos_;
         double v = number("a reward (a number)");
+        noteReward(rewardAt, v);
         for (int a : actions)
           for (int r : rows) setReward(reward_[cell(a, r)], next, o, v);
         return;
@@ -655,6 +666,8 @@ class Parser {
                    std::to_string(extraErrors_ - sink_.errorCount()) + " more distribution errors not shown");
       sink_.throwIfErrors();
     }
+    // a reward whose values the solvers cannot add (1e308): refused at the number itself
+    if (auto problem = valueRangeProblem(largestReward_, model_.discount)) fail(largestRewardAt_, *problem);
     // R(s,a) = sum_{s'} T(s,a,s') sum_o O(s',a,o) R(s,a,s',o)
     model_.reward = Eigen::MatrixXd::Zero(S, A);
     for (int a = 0; a < A; ++a) {
@@ -698,6 +711,8 @@ class Parser {
   Table trans_, obs_;
   std::vector<RewardCell> reward_;
   std::vector<std::vector<double>> denseRewards_;
+  double largestReward_ = 0;  // the largest |reward| in the file, at token largestRewardAt_
+  size_t largestRewardAt_ = 0;
   size_t extraErrors_ = 0;
 };
 
