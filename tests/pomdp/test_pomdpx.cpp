@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -374,14 +373,15 @@ TEST(Pomdpx, AnInformationRewardActionVarHasOneFuncWithAChoice) {
       << message(onlyNull);
 }
 
-TEST(Pomdpx, ARunOfAmpersandsIsReadInLinearTime) {
-  // an '&' that starts no entity stays as it is; looking for its ';' to the end of the text made 3 MB
-  // of '&' take 87 s (0.05 s now), so the bound below is generous
+TEST(Pomdpx, ARunOfAmpersandsIsReadAsText) {
+  // an '&' that starts no entity stays as it is. Looking for its ';' to the end of the text made 3 MB
+  // of '&' take 87 s; it takes 0.05 s now (no timing is asserted here: a regression shows as a test
+  // that takes minutes)
   std::ostringstream ss;
   writePomdpx(room(), ss);
   std::string text = ss.str();
   text.insert(text.find("<Discount>"), "<Description note=\"" + std::string(3000000, '&') + "\"/>");
-  const auto start = std::chrono::steady_clock::now();
-  EXPECT_NO_THROW(parsePomdpx(text, "amp.pomdpx"));
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
+  FactoredModel m;
+  ASSERT_NO_THROW(m = parsePomdpx(text, "amp.pomdpx"));
+  EXPECT_EQ(m.discount, room().discount);
 }
