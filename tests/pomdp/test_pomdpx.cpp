@@ -8,6 +8,7 @@
 #include <regex>
 #include <sstream>
 
+#include "broken_files.hpp"
 #include "semap/core/error.hpp"
 #include "semap/pomdp/io.hpp"
 #include "semap/pomdp/model_file.hpp"
@@ -251,36 +252,9 @@ TEST(Pomdpx, SizesBeyondTheLimitsAreErrorsNotAllocations) {
 // Every file in tests/pomdp/bad_pomdpx starts with "<!-- expect: LINE:COL <text in the message> -->": a
 // bad value is reported at its own word, with the source line and a caret under it.
 TEST(Pomdpx, BrokenFilesAreRejectedAtTheOffendingWord) {
-  const std::string dir = std::string(SEMAP_SOURCE_DIR) + "/tests/pomdp/bad_pomdpx";
-  int count = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.path().extension() != ".pomdpx") continue;
-    ++count;
-    const std::string path = entry.path().string();
-    SCOPED_TRACE(path);
-    std::ifstream in(path);
-    std::vector<std::string> lines;
-    for (std::string l; std::getline(in, l);) lines.push_back(l);
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(lines.at(0), m, std::regex("<!-- expect: (\\d+):(\\d+) (.*) -->$"))) << lines[0];
-    const int line = std::stoi(m[1].str()), column = std::stoi(m[2].str());
-    try {
-      readPomdpxFile(path);
-      ADD_FAILURE() << "accepted";
-    } catch (const InputError& e) {
-      const std::string what = e.what();
-      EXPECT_EQ(what.rfind(path + ":" + m[1].str() + ":" + m[2].str() + ": error: ", 0), 0u) << what;
-      EXPECT_NE(what.find(m[3].str()), std::string::npos) << what;
-      // then the source line and a caret under the column
-      std::istringstream rendered(what);
-      std::string first, quoted, caret;
-      std::getline(rendered, first);
-      std::getline(rendered, quoted);
-      std::getline(rendered, caret);
-      EXPECT_EQ(quoted, "  " + lines.at(static_cast<size_t>(line - 1))) << what;
-      EXPECT_EQ(caret.find('^'), static_cast<size_t>(column + 1)) << what;
-    }
-  }
+  const int count = fixtures::expectEveryFileRefusedWhereItSays(
+      std::string(SEMAP_SOURCE_DIR) + "/tests/pomdp/bad_pomdpx", ".pomdpx",
+      std::regex("<!-- expect: (\\d+):(\\d+) (.*) -->$"), [](const std::string& path) { readPomdpxFile(path); });
   EXPECT_GE(count, 25);
 }
 

@@ -10,6 +10,7 @@
 #include <regex>
 #include <sstream>
 
+#include "broken_files.hpp"
 #include "semap/core/error.hpp"
 #include "semap/pomdp/io.hpp"
 
@@ -252,28 +253,8 @@ TEST(PomdpReader, UnknownNamesGetAHint) {
 
 // Every file in tests/pomdp/bad starts with "# expect: LINE:COL <text in the message>".
 TEST(PomdpReader, BrokenFilesAreRejectedAtTheRightPlace) {
-  const std::string dir = std::string(SEMAP_SOURCE_DIR) + "/tests/pomdp/bad";
-  int count = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.path().extension() != ".pomdp") continue;
-    ++count;
-    const std::string path = entry.path().string();
-    SCOPED_TRACE(path);
-    std::ifstream in(path);
-    std::string first;
-    std::getline(in, first);
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(first, m, std::regex("# expect: (\\d+):(\\d+) (.*)$"))) << first;
-    try {
-      readPomdpFile(path);
-      ADD_FAILURE() << "accepted";
-    } catch (const InputError& e) {
-      const std::string what = e.what();
-      const std::string where = path + ":" + m[1].str() + ":" + m[2].str() + ": error: ";
-      EXPECT_EQ(what.rfind(where, 0), 0u) << what;
-      EXPECT_NE(what.find(m[3].str()), std::string::npos) << what;
-      EXPECT_NE(what.find("^"), std::string::npos) << what;
-    }
-  }
+  const int count = fixtures::expectEveryFileRefusedWhereItSays(std::string(SEMAP_SOURCE_DIR) + "/tests/pomdp/bad",
+                                                                ".pomdp", std::regex("# expect: (\\d+):(\\d+) (.*)$"),
+                                                                [](const std::string& path) { readPomdpFile(path); });
   EXPECT_GE(count, 10);
 }
