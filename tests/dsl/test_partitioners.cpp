@@ -4,7 +4,10 @@
 
 #include <filesystem>
 
+#include "semap/compile/compiler.hpp"
+#include "semap/core/error.hpp"
 #include "semap/dsl/loader.hpp"
+#include "semap/plugin/config.hpp"
 #include "semap/plugin/loader.hpp"
 #include "semap/world/partitioning.hpp"
 
@@ -173,6 +176,34 @@ TEST(PartitionerPlugins, ClusterTakesItsParameters) {
   params.set("max_states", int64_t{5});  // below 1 * 2^3 = 8 states of a single placement
   p->configure(params);
   EXPECT_THROW(p->partition(w), semap::Error);
+}
+
+// The partitions a run configuration's partitioner makes are held to the
+// rule `semap check` applies to a world's own: a partition no object may be
+// in cannot be compiled, and the message names where the partitioner was
+// chosen. Unnamed, the world's own partitions apply.
+TEST(PartitionerPlugins, ARunConfigPartitionWithNoObjectIsRefusedWhereItWasChosen) {
+  if (!plugin("rooms")) GTEST_SKIP() << "plugin rooms not built";
+  WorldModel w = fromText(
+      "world flat\n"
+      "room kitchen { placement table at (1, 1) }\n"
+      "room lounge { placement sofa at (6, 2)  placement shelf at (8, 1) }\n"
+      "door kitchen -- lounge at (4, 1.5)\n"
+      "partition all { table, sofa, shelf }\n"
+      "object keys kind keys volume 0.05 l only in lounge\n");
+  const semap::RunConfig unnamed = semap::RunConfig::fromOverrides({});
+  EXPECT_EQ(semap::compile::makePartitions(w, unnamed.partitioner).size(), 1u) << "the world's own";
+  const semap::RunConfig named = semap::RunConfig::fromOverrides({"partitioner.name=rooms"});
+  try {
+    semap::compile::makePartitions(w, named.partitioner);
+    ADD_FAILURE() << "accepted";
+  } catch (const semap::InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("--set partitioner.name=rooms"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("partitioning by 'rooms': no object may be in partition 'kitchen' ('table')"), std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find("hint:"), std::string::npos) << msg;
+  }
 }
 
 }  // namespace

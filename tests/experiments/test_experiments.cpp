@@ -447,6 +447,26 @@ TEST(Experiments, ARunThatFailsMidWayLeavesACheckpointThatResumesIt) {
   EXPECT_FALSE(okManifest.contains("error"));
 }
 
+// A run whose first macro step fails keeps its start row: its summary and
+// manifest give the initial map's distance, not a perfect 0 over no rows.
+TEST(Experiments, ARunThatFailsInItsFirstMacroStepKeepsItsStartRow) {
+  const auto out = outDir("failed-first-step");
+  const std::string path =
+      "SEMAP_PLUGIN_PATH='" + std::string(SEMAP_PLUGIN_DIR) + ":" + SEMAP_FIXTURE_DIR + "/plugins' ";
+  EXPECT_EQ(shell(path + "'" + kCli + "' --seed 1 --threads 1 --config '" + kExamples +
+                  "quick.toml' --set run.steps=40 --set inference.name=flaky --set inference.fail_at=1 run '" +
+                  kExamples + "static.world' --no-plots --quiet --out '" + out + "' >/dev/null 2>&1"),
+            3);
+  const auto steps = readCsv(out + "/steps.csv");
+  ASSERT_FALSE(steps.empty()) << "the start rows stay (one per object)";
+  for (const auto& r : steps) EXPECT_EQ(r.at("step"), "0");
+  std::ifstream in(out + "/manifest.json");
+  const auto manifest = nlohmann::json::parse(in);
+  EXPECT_TRUE(manifest.at("failed").get<bool>());
+  EXPECT_EQ(manifest.at("steps").get<int>(), 0);
+  EXPECT_GT(manifest.at("mean_hellinger").get<double>(), 0.1) << "the initial map is far from the truth";
+}
+
 // A sampling backend that cannot reach its effective sample size (min_ess set
 // out of reach, no growth allowed) does not end the run: each such episode's
 // global update falls back to the Eq. 13 lift of the local posterior, and the

@@ -13,6 +13,7 @@
 
 using namespace semap;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace {
 /// The rendered diagnostics of a config that must be refused.
@@ -35,6 +36,22 @@ TEST(RunConfig, DefaultsWithoutAFile) {
   pomdp::Termination t = c.termination();
   EXPECT_EQ(t.timeLimitSeconds, 10.0);
   EXPECT_EQ(t.maxIterations, std::numeric_limits<int64_t>::max());
+}
+
+// The printed configuration reads back to the same choice of partitions: it
+// names a partitioner only when the configuration did (unnamed, the world's
+// own partitions apply; writing the default "rooms" would replace them).
+TEST(RunConfig, PrintsAPartitionerOnlyWhenOneWasNamed) {
+  const RunConfig unnamed = RunConfig::fromOverrides({});
+  EXPECT_FALSE(unnamed.partitionerNamed());
+  EXPECT_THAT(unnamed.toToml(), Not(HasSubstr("[partitioner]\n")));
+  EXPECT_FALSE(parseRunConfig(unnamed.toToml(), "printed.toml").partitionerNamed());
+  const RunConfig named = RunConfig::fromOverrides({"partitioner.name=rooms"});
+  EXPECT_TRUE(named.partitionerNamed());
+  EXPECT_THAT(named.toToml(), HasSubstr("[partitioner]\nname = \"rooms\"\n"));
+  const RunConfig back = parseRunConfig(named.toToml(), "printed.toml");
+  EXPECT_TRUE(back.partitionerNamed());
+  EXPECT_EQ(back.partitioner.name, "rooms");
 }
 
 TEST(RunConfig, ReadsSectionsAndPluginParameters) {

@@ -70,8 +70,40 @@ std::vector<world::Partition> makePartitions(const world::WorldModel& world, con
 }
 
 std::vector<world::Partition> makePartitions(const world::WorldModel& world, const PluginSelection& configured) {
-  if (configured.location.file.empty()) return makePartitions(world);
-  return makePartitions(world, configured.name, configured.values);
+  const bool named = !configured.location.file.empty();
+  std::vector<world::Partition> parts =
+      named ? makePartitions(world, configured.name, configured.values) : makePartitions(world);
+  // The compiler builds one POMDP per partition, observing the objects that may
+  // be there; `semap check` refuses a world whose own partitions leave one
+  // empty, and this holds a partitioner's (the run configuration's, or one the
+  // checker does not run) to the same rule.
+  for (const auto& p : parts) {
+    bool any = false;
+    for (const auto& o : world.objects)
+      for (int q : o.placements)
+        any = any || std::find(p.placements.begin(), p.placements.end(), q) != p.placements.end();
+    if (any) continue;
+    std::string where, by;
+    if (named) {
+      where = configured.location.str();
+      by = configured.name;
+    } else if (world.partitions.empty()) {
+      where = world.partitionerLocation.file.empty() ? world.name : world.partitionerLocation.str();
+      by = world.partitioner;
+    } else {
+      where = p.location.file.empty() ? world.name : p.location.str();
+    }
+    std::string placements;
+    for (size_t i = 0; i < p.placements.size() && i < 8; ++i)
+      placements += (i ? ", '" : "'") + world.placements[p.placements[i]].name + "'";
+    if (p.placements.size() > 8) placements += ", ...";
+    throw InputError(where + ": error: " + (by.empty() ? std::string() : "partitioning by '" + by + "': ") +
+                     "no object may be in partition '" + p.name + "' (" + placements +
+                     "): its POMDP would observe nothing\n  hint: let an object be there (its 'only at'/'only in'), " +
+                     (named ? "or choose the partitioner's parameters so that these placements join another partition"
+                            : "or put these placements in another partition"));
+  }
+  return parts;
 }
 
 PartitionSize partitionSize(const world::WorldModel& world, const world::Partition& partition) {

@@ -475,10 +475,12 @@ void Coordinator::undo(const Undo& u) {
 
 bool Coordinator::macroStep() {
   if (finished()) return false;
+  // The start row is the run before any macro step: it stays when the first
+  // one fails and is undone.
+  if (trace_.steps.empty()) recordStep(-1, "start", "-", {});
   std::optional<Undo> before;
   if (simulator_) before = undoPoint();
   try {
-    if (trace_.steps.empty()) recordStep(-1, "start", "-", {});
     compile::decay(belief_, settings_.decayRate, static_cast<double>(environment_.step() - lastDecayStep_));
     lastDecayStep_ = environment_.step();
     pinCarried(belief_);

@@ -161,6 +161,7 @@ nlohmann::json manifestBase(const PreparedWorld& prepared, const ExperimentOptio
   m["plugins"] = {{"solver", options.config.solver.name},
                   {"inference", options.config.inference.name},
                   {"partitioner", prepared.partitioner}};
+  m["partitioner_parameters"] = prepared.partitionerParameters;
   nlohmann::json parts = nlohmann::json::array();
   for (size_t n = 0; n < prepared.partitions.size(); ++n) {
     const auto& s = prepared.solves[n];
@@ -257,9 +258,16 @@ PreparedWorld prepareWorld(const std::string& worldPath, const ExperimentOptions
 
   // The run configuration's partitioner wins over the world's only when it was set (--config/--set).
   const std::vector<world::Partition> parts = compile::makePartitions(w, options.config.partitioner);
-  prepared.partitioner = !options.config.partitioner.location.file.empty()
-                             ? options.config.partitioner.name
-                             : (w.partitions.empty() ? w.partitioner : std::string("explicit"));
+  if (options.config.partitionerNamed()) {
+    prepared.partitioner = options.config.partitioner.name;
+    for (const auto& [key, value] : options.config.partitioner.values.values())
+      prepared.partitionerParameters[key] = semap::toString(value);
+  } else if (w.partitions.empty()) {
+    prepared.partitioner = w.partitioner;
+    prepared.partitionerParameters = w.partitionerParameters;
+  } else {
+    prepared.partitioner = "explicit";
+  }
 
   auto backend = options.config.makeInferenceBackend();
   backend->setSeed(Seeder(options.seed).seedFor("inference"));  // a sampling backend's detection tables

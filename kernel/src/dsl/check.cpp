@@ -812,6 +812,24 @@ class Checker {
                 "a knowledge clause defines " + std::string(name) + "/" + std::to_string(arity) +
                     ", which the compiler writes from the world (the belief, the camera, the map)",
                 "use it in a clause body, or give your predicate another name; priors go in the belief block");
+    // Evidence on them is the same change by conditioning: the compiler adds
+    // the robot's observations as evidence, and a block's own would hold at
+    // every global update (evidence(at(keys, shelf), true) put the belief of
+    // the keys' true place to 0).
+    if (program)
+      for (const auto& m : program->mentions()) {
+        if (m.directive != "evidence") continue;
+        for (const auto& [name, arity] : reserved)
+          if (m.name == name && m.arity == arity)
+            error(m.location,
+                  "a knowledge clause gives evidence on " + m.name + "/" + std::to_string(m.arity) +
+                      ", which the compiler writes from the world; it would hold at every global update, behind "
+                      "the belief's back",
+                  m.name == "at" ? "a prior goes in the belief block; an object that can only be in some places "
+                                   "says so with 'only at'/'only in'"
+                                 : "the robot's observations are the evidence the compiler adds; give evidence on "
+                                   "your own predicates only");
+      }
   }
 
   /// The compiler builds one POMDP per partition, observing the objects that

@@ -5,6 +5,7 @@
 
 #include <pthread.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -528,6 +529,27 @@ std::optional<SourceLocation> Program::definition(const std::string& name, unsig
       if (!first || std::make_pair(at.line, at.column) < std::make_pair(first->line, first->column)) first = at;
     }
   return first;
+}
+
+std::vector<Program::Mention> Program::mentions() const {
+  std::vector<std::pair<uint32_t, Mention>> found;  // (clause index, mention): read order
+  const TermStore& st = impl_->store;
+  for (const auto& [directive, arity] :
+       {std::pair<const char*, unsigned>{"query", 1}, {"evidence", 1}, {"evidence", 2}}) {
+    const auto it = impl_->db.predicates.find(predicateKey(impl_->store.symbol(directive), arity));
+    if (it == impl_->db.predicates.end()) continue;
+    for (uint32_t c : it->second.clauses) {
+      const Clause& clause = impl_->db.clauses[c];
+      if (clause.library || st.tag(clause.head) != TermTag::Compound) continue;
+      const TermId atom = st.arg(clause.head, 0);
+      if (!st.callable(atom)) continue;
+      found.push_back({c, {directive, st.symbolName(st.name(atom)), st.arity(atom), clause.location}});
+    }
+  }
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Mention> out;
+  for (auto& [index, m] : found) out.push_back(std::move(m));
+  return out;
 }
 
 InferenceResult evaluate(Program& program, InferenceBackend& backend, const GroundingOptions& options) {

@@ -438,8 +438,15 @@ std::string RunConfig::toToml() const {
   for (const auto& [k, v] : solver.values.values()) out << k << " = " << toString(v) << "\n";
   out << "\n[inference]\nname = " << quoted(inference.name) << "\n";
   for (const auto& [k, v] : inference.values.values()) out << k << " = " << toString(v) << "\n";
-  out << "\n[partitioner]\nname = " << quoted(partitioner.name) << "\n";
-  for (const auto& [k, v] : partitioner.values.values()) out << k << " = " << toString(v) << "\n";
+  // A partitioner is written only when the configuration named one: unnamed,
+  // the world's own partitions apply, and writing the default "rooms" would
+  // make the printed configuration replace them when it is read back.
+  if (partitionerNamed()) {
+    out << "\n[partitioner]\nname = " << quoted(partitioner.name) << "\n";
+    for (const auto& [k, v] : partitioner.values.values()) out << k << " = " << toString(v) << "\n";
+  } else {
+    out << "\n# [partitioner] not named: the world's own partitions (its 'partition' or 'partitions by')\n";
+  }
   out << "\n[run]\n";
   for (const auto& [k, v] : run.values()) out << k << " = " << toString(v) << "\n";
   return out.str();

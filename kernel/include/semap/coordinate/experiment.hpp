@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -64,6 +65,9 @@ struct PreparedWorld {
   std::vector<SolveInfo> solves;
   std::vector<std::string> inputHashes;  ///< "file: fnv1a" for every file read
   std::string partitioner;               ///< the plugin that made the partitions, or "explicit" (the world's own)
+  /// The parameters given to that plugin (the run configuration's, or the
+  /// world's `partitions by NAME with ...`), as text; empty for "explicit".
+  std::map<std::string, std::string> partitionerParameters;
 };
 
 /// Loads `worldPath` (InputError with every diagnostic on bad input),

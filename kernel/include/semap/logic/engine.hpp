@@ -119,6 +119,19 @@ class Program {
   /// built-in library's not counted); nothing when no clause defines it.
   std::optional<SourceLocation> definition(const std::string& name, unsigned arity) const;
 
+  /// An atom named by a `query/1` or `evidence/1,2` clause: its predicate and
+  /// where the clause is written.
+  struct Mention {
+    std::string directive;  ///< "query" or "evidence"
+    std::string name;       ///< the atom's predicate name ...
+    unsigned arity = 0;     ///< ... and arity
+    SourceLocation location;
+  };
+  /// Every atom the program's own query and evidence clauses name (not the
+  /// built-in library's; a variable or a non-callable argument is left out),
+  /// in the order they were read.
+  std::vector<Mention> mentions() const;
+
   struct Impl;
 
  private:

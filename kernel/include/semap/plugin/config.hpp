@@ -54,6 +54,11 @@ struct RunConfig {
   /// Defaults (sarsop, exact, rooms) with `overrides` ("section.key=value") applied.
   static RunConfig fromOverrides(const std::vector<std::string>& overrides, const PluginChoices& choices = {});
 
+  /// Whether the configuration names a partitioner ([partitioner] name, --set
+  /// partitioner.name or a command's --partitioner). When it does not, the
+  /// world's own partitions apply and `partitioner` holds the unused default.
+  bool partitionerNamed() const { return !partitioner.location.file.empty(); }
+
   /// The termination condition from [solver] timeout, precision, max_iterations.
   pomdp::Termination termination() const;
   /// [solver] memory in bytes (infinite = no limit): the resident memory past
@@ -71,6 +76,8 @@ struct RunConfig {
   /// The configuration as TOML, e.g. for run manifests: each plugin's name,
   /// every key of the general tables ([solver] timeout, precision,
   /// max_iterations and [run], defaults included) and the plugin values given.
+  /// [partitioner] only when partitionerNamed(), so that the text read back
+  /// chooses the same partitions.
   std::string toToml() const;
 };
 
