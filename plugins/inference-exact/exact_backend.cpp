@@ -169,18 +169,14 @@ void ExactBackend::updateWeights(int fact) {
 }
 
 void ExactBackend::updateGroupWeights(int group) {
-  double rem = 1.0;
-  for (int m : program_.groups[static_cast<size_t>(group)].facts) {
-    const double p = program_.facts[static_cast<size_t>(m)].probability;
-    const uint32_t level = factLevel_[static_cast<size_t>(m)];
-    if (rem <= 0 || p >= rem) {
-      pTrue_[level] = rem > 0 ? 1.0 : 0.0;
-      pFalse_[level] = rem > 0 ? 0.0 : 1.0;
-    } else {
-      pTrue_[level] = p / rem;
-      pFalse_[level] = (rem - p) / rem;
-    }
-    rem = std::max(0.0, rem - p);
+  const auto& members = program_.groups[static_cast<size_t>(group)].facts;
+  std::vector<double> p;
+  for (int m : members) p.push_back(program_.facts[static_cast<size_t>(m)].probability);
+  const auto weights = logic::chainWeights(p);
+  for (size_t i = 0; i < members.size(); ++i) {
+    const uint32_t level = factLevel_[static_cast<size_t>(members[i])];
+    pTrue_[level] = weights[i].pTrue;
+    pFalse_[level] = weights[i].pFalse;
   }
 }
 

@@ -331,7 +331,7 @@ InferenceResult SamplingBackend::estimate(const std::vector<EvidenceItem>& evide
     if (trues == 1) {
       weight *= gp.facts[static_cast<size_t>(groupTrue[g])].probability;
     } else {
-      groupMass[g] = std::max(0.0, 1.0 - falseMass);
+      groupMass[g] = 1.0 - falseMass > logic::kChoiceMassTolerance ? 1.0 - falseMass : 0.0;
       weight *= groupMass[g];
     }
   }
@@ -450,15 +450,14 @@ InferenceResult SamplingBackend::estimate(const std::vector<EvidenceItem>& evide
   for (size_t g = 0; g < gp.groups.size(); ++g) {
     if (!groupNeeded[g]) continue;
     Plan::GroupDraw draw;
-    double rem = groupMass[g];
+    std::vector<double> p;
     for (int m : gp.groups[g].facts) {
       if (clamped[static_cast<size_t>(m)] >= 0) continue;
-      const double p = gp.facts[static_cast<size_t>(m)].probability;
+      p.push_back(gp.facts[static_cast<size_t>(m)].probability);
       const auto node = static_cast<size_t>(logic::nodeOf(gp.factLiteral(m)));
       draw.slots.push_back(need[node] ? slotOf[node] : 0xFFFFFFFFu);
-      draw.cond.push_back(thresholdOf(rem > 0 ? p / rem : 0.0));
-      rem = std::max(0.0, rem - p);
     }
+    for (const auto& w : logic::chainWeights(p, groupMass[g])) draw.cond.push_back(thresholdOf(w.pTrue));
     plan.groups.push_back(std::move(draw));
   }
   auto slotRef = [&](Literal l) {

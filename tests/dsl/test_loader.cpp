@@ -335,6 +335,48 @@ TEST(DslImports, MissingImportHintWhenTheWorldPathHasNoFolder) {
   EXPECT_EQ(sink.diagnostics()[0].hint, "did you mean 'equipment.world'?") << sink.renderToString();
 }
 
+// 'initial uniform' is a setting an importing file overrides like any other:
+// the importer's priors replace an imported 'initial uniform' for their
+// objects, the importer's 'initial uniform' replaces the imported priors, and
+// only in one file do the two contradict each other.
+TEST(DslImports, AnImportingFilesPriorsAndInitialBeliefOverrideTheImportedOnes) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("semap_priors_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string house =
+      "world flat\nroom kitchen { placement table at (1, 1)  placement shelf at (2, 1)  placement sink at (3, 1) }\n"
+      "object mug kind mug volume 0.3 l\nobject cup kind mug volume 0.3 l\n";
+  std::ofstream(dir / "uniform.world") << house << "belief { initial uniform }\n";
+  std::ofstream(dir / "priors.world") << house << "belief { prior mug: table 0.8 }\n";
+  std::ofstream(dir / "adds_prior.world") << "import \"uniform.world\"\nbelief { prior mug: shelf 0.6 }\n";
+  std::ofstream(dir / "adds_uniform.world") << "import \"priors.world\"\nbelief { initial uniform }\n";
+  std::ofstream(dir / "both.world") << house << "belief { initial uniform  prior mug: table 0.8 }\n";
+  auto load = [&](const char* name, DiagnosticSink& sink) { return loadWorld((dir / name).string(), sink); };
+  {
+    DiagnosticSink sink;
+    const auto w = load("adds_prior.world", sink);
+    ASSERT_FALSE(sink.hasErrors()) << sink.renderToString();
+    ASSERT_EQ(w.objects[0].prior.size(), 3u);
+    EXPECT_DOUBLE_EQ(w.objects[0].prior[1], 0.6);
+    EXPECT_DOUBLE_EQ(w.objects[0].prior[0], 0.2);
+    EXPECT_TRUE(w.objects[1].prior.empty()) << "the cup stays uniform";
+  }
+  {
+    DiagnosticSink sink;
+    const auto w = load("adds_uniform.world", sink);
+    ASSERT_FALSE(sink.hasErrors()) << sink.renderToString();
+    EXPECT_TRUE(w.objects[0].prior.empty()) << "the importer's 'initial uniform' replaces the imported prior";
+  }
+  {
+    DiagnosticSink sink;
+    load("both.world", sink);
+    EXPECT_NE(sink.renderToString().find("'initial uniform' contradicts the priors given in the same file"),
+              std::string::npos)
+        << sink.renderToString();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(DslLineEnds, LoneCarriageReturnsEndLines) {
   // old Mac text: every line ends with a CR alone
   const std::string text =

@@ -133,6 +133,9 @@ TEST(Experiments, RobustnessWithTwiceTheErrorsStaysClose) {
   ASSERT_EQ(semapRun("'" + kExamples + "robustness.world' --scenario fig4f --sweep-error 1,2 --seeds 2 --out '" + out + "'",
                      "--set run.steps=120"),
             0);
+  const auto runs = readCsv(out + "/sweep.csv");
+  ASSERT_EQ(runs.size(), 4u);
+  EXPECT_EQ(runs[1].at("run"), "1") << "the run's index under the root seed (its stream run/1), not a seed";
   const auto rows = readCsv(out + "/sweep_summary.csv");
   ASSERT_EQ(rows.size(), 2u);
   const double e1 = std::stod(rows[0].at("mean_hellinger"));
@@ -620,6 +623,11 @@ TEST(Experiments, AResumeOfAnotherScenarioOrErrorFactorIsRefused) {
                   "' --error-factor 2 --no-plots --quiet >'" + log + "' 2>&1"),
             1);
   EXPECT_NE(readText(log).find("E = 1, this run has E = 2"), std::string::npos) << readText(log);
+  // E = 0 (a perfect camera) is a factor like any other, as in a world file: taken, not read as "not given"
+  EXPECT_EQ(shell(base + "run '" + kExamples + "static.world' --resume '" + checkpoint +
+                  "' --error-factor 0 --no-plots --quiet >'" + log + "' 2>&1"),
+            1);
+  EXPECT_NE(readText(log).find("E = 1, this run has E = 0"), std::string::npos) << readText(log);
   EXPECT_EQ(shell(base + "run '" + kExamples + "static.world' --resume '" + checkpoint + "' --no-plots --quiet >'" +
                   log + "' 2>&1"),
             0)

@@ -159,6 +159,41 @@ TEST(Exact, ZeroProbabilityEvidenceIsAModelError) {
   EXPECT_NEAR(ex.marginals({EvidenceItem{a, false}}).marginals[0].probability, 0.5, 1e-15);
 }
 
+// An annotated disjunction whose probabilities sum to 1 as decimals leaves no
+// "none" outcome, although 1 - 0.7 - 0.3 is 5.6e-17 in floating point: the
+// evidence ruling out both heads has probability 0 (it was answered, a: 0.5).
+TEST(Exact, ADecimalSumOfOneLeavesNoNoneOutcome) {
+  for (const auto& probabilities :
+       {std::vector<double>{0.7, 0.3}, std::vector<double>{0.23, 0.41, 0.36}, std::vector<double>{0.43, 0.57}}) {
+    GroundProgram gp;
+    const int g = gp.addGroup("ad");
+    std::vector<EvidenceItem> noneOfThem;
+    for (size_t i = 0; i < probabilities.size(); ++i)
+      noneOfThem.push_back({gp.addFact("h" + std::to_string(i), probabilities[i], g), false});
+    const Literal a = gp.addFact("a", 0.5);
+    gp.queries = {Query{"a", a}};
+    auto ex = makeExact();
+    ex.prepare(gp);
+    EXPECT_THROW(ex.marginals(noneOfThem), ModelError) << probabilities.size() << " heads";
+    noneOfThem.pop_back();  // the last head alone is left: certain
+    EXPECT_NEAR(ex.marginals(noneOfThem).marginals[0].probability, 0.5, 1e-15);
+  }
+}
+
+TEST(ChainWeights, MembersThatTakeWhatIsLeftAreCertain) {
+  const auto w = semap::logic::chainWeights({0.7, 0.3, 0.2});
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_NEAR(w[0].pTrue, 0.7, 1e-15);
+  EXPECT_NEAR(w[0].pFalse, 0.3, 1e-15);
+  EXPECT_EQ(w[1].pTrue, 1.0) << "0.3 of the 0.30000000000000004 left";
+  EXPECT_EQ(w[1].pFalse, 0.0);
+  EXPECT_EQ(w[2].pTrue, 0.0) << "nothing is left";
+  const auto half = semap::logic::chainWeights({0.2, 0.2}, 0.5);
+  EXPECT_NEAR(half[0].pTrue, 0.4, 1e-15);
+  EXPECT_NEAR(half[1].pTrue, 0.2 / 0.3, 1e-15);
+  EXPECT_NEAR(half[1].pFalse, 0.1 / 0.3, 1e-15);
+}
+
 TEST(Exact, ProgramEvidenceIsTheDefault) {
   GroundProgram gp;
   const Literal a = gp.addFact("a", 0.5);

@@ -132,6 +132,18 @@ TEST(Sampling, ZeroProbabilityEvidenceIsAModelError) {
     EXPECT_THROW(s.marginals({EvidenceItem{x, false}, EvidenceItem{y, false}}), ModelError) << method;
     EXPECT_NO_THROW(s.marginals({EvidenceItem{x, false}})) << method;
   }
+  // 0.7 + 0.3 leaves no "none" outcome (1 - 0.7 - 0.3 is 5.6e-17 in floating point)
+  GroundProgram ad;
+  const int h = ad.addGroup("0.7::h0; 0.3::h1");
+  const Literal h0 = ad.addFact("h0", 0.7, h);
+  const Literal h1 = ad.addFact("h1", 0.3, h);
+  ad.queries = {Query{"c", ad.addFact("c", 0.5)}};
+  for (const char* method : {"likelihood", "rejection", "weighting"}) {
+    auto s = makeSampler(method, 2000);
+    s.prepare(ad);
+    EXPECT_THROW(s.marginals({EvidenceItem{h0, false}, EvidenceItem{h1, false}}), ModelError) << method;
+    EXPECT_NEAR(s.marginals({EvidenceItem{h0, false}}).marginals[0].probability, 0.5, 0.1) << method;
+  }
 }
 
 // Random programs: sampling (every method) lies within 4 standard errors of

@@ -527,7 +527,8 @@ std::vector<SweepPoint> runSweep(const std::string& worldPath, const ExperimentO
   if (errorFactors.empty()) throw InputError("the sweep needs at least one error factor");
   if (seeds < 1) throw InputError("the sweep needs at least one seed");
   for (double e : errorFactors)
-    if (!(e > 0) || !std::isfinite(e)) throw InputError("error factor " + std::to_string(e) + " is not positive");
+    if (!(e >= 0) || !std::isfinite(e))
+      throw InputError("error factor " + std::to_string(e) + " is not a finite number >= 0");
   ExperimentOptions base = options;
   base.errorFactor.reset();
   createGivenOutputFolder(options);
@@ -545,7 +546,7 @@ std::vector<SweepPoint> runSweep(const std::string& worldPath, const ExperimentO
 
   std::vector<SweepPoint> points;
   std::ofstream csv(out + "/sweep.csv");
-  csv << "error_factor,seed,mean_hellinger\n" << std::setprecision(10);
+  csv << "error_factor,run,mean_hellinger\n" << std::setprecision(10);
   size_t maxSteps = 0;
   for (const auto& t : traces) maxSteps = std::max(maxSteps, t.steps.size());
   std::vector<std::vector<double>> curves(errorFactors.size(), std::vector<double>(maxSteps, 0.0));
@@ -707,7 +708,7 @@ std::vector<SweepPoint> runSensitivity(const std::string& worldPath, const Exper
   createOutputFolder(out);
   {
     std::ofstream csv(out + "/sensitivity.csv");
-    csv << "parameter,value,seed,mean_hellinger\n" << std::setprecision(10);
+    csv << "parameter,value,run,mean_hellinger\n" << std::setprecision(10);
     for (const auto& p : points)
       for (size_t s = 0; s < p.meanHellinger.size(); ++s)
         csv << parameter << ',' << p.errorFactor << ',' << s << ',' << p.meanHellinger[s] << "\n";

@@ -581,6 +581,7 @@ class Checker {
   void belief() {
     std::vector<std::pair<const ast::File*, const std::vector<ast::Setting>*>> blocks;
     const ast::Name* initial = nullptr;
+    const ast::File* initialFile = nullptr;
     for (const auto* f : in_.files)
       for (const auto& b : f->beliefs) {
         blocks.push_back({f, &b.settings});
@@ -590,6 +591,7 @@ class Checker {
                                                                     ? "write 'initial uniform' or give 'prior' lines"
                                                                     : didYouMean(i.text, {"uniform", "priors"}));
           initial = &i;
+          initialFile = f;
         }
       }
     auto s = merge(blocks, {"decay"}, "belief");
@@ -600,13 +602,20 @@ class Checker {
         else w_.belief.decayRate = v;
       }
     }
-    // priors: a later file's prior for an object replaces an earlier one
+    // Priors: a later file's prior for an object replaces an earlier one.
+    // 'initial uniform' is a setting like the others: it overrides the priors
+    // of the files before its own (the imported ones), and a later file's
+    // priors override it for their objects; in its own file it contradicts
+    // them.
     std::map<int, std::pair<const ast::Prior*, const ast::File*>> priors;
-    for (const auto* f : in_.files)
+    const bool uniform = initial && initial->text == "uniform";
+    bool beforeInitial = uniform;  // in the files read before initialFile
+    for (const auto* f : in_.files) {
+      if (f == initialFile) beforeInitial = false;
       for (const auto& b : f->beliefs)
         for (const auto& pr : b.priors) {
           int o = resolve(pr.object, objectIndex_, "object");
-          if (o < 0) continue;
+          if (o < 0 || beforeInitial) continue;  // beforeInitial: overridden by the later 'initial uniform'
           auto it = priors.find(o);
           if (it != priors.end() && it->second.second == f) {
             error(pr.object.loc, "the prior of '" + pr.object.text + "' is given twice",
@@ -615,8 +624,14 @@ class Checker {
           }
           priors[o] = {&pr, f};
         }
-    if (initial && initial->text == "uniform" && !priors.empty())
-      error(initial->loc, "'initial uniform' contradicts the priors given", "remove 'initial uniform' or the 'prior' lines");
+    }
+    for (const auto& [o, entry] : priors)
+      if (uniform && entry.second == initialFile) {
+        error(initial->loc, "'initial uniform' contradicts the priors given in the same file",
+              "remove 'initial uniform' or the 'prior' lines (a prior in an importing file overrides an imported "
+              "'initial uniform')");
+        break;
+      }
     for (auto& [o, entry] : priors) {
       const ast::Prior& pr = *entry.first;
       world::Object& ob = w_.objects[o];

@@ -55,6 +55,23 @@ Literal simplify(std::vector<Literal>& children, bool isAnd) {
 
 }  // namespace
 
+std::vector<ChainWeight> chainWeights(const std::vector<double>& probabilities, double mass) {
+  std::vector<ChainWeight> out(probabilities.size());
+  double rem = mass;
+  for (size_t i = 0; i < probabilities.size(); ++i) {
+    const double p = probabilities[i];
+    if (rem <= kChoiceMassTolerance) {
+      out[i] = {0.0, 1.0};  // nothing left: impossible
+    } else if (p >= rem - kChoiceMassTolerance) {
+      out[i] = {1.0, 0.0};  // takes what is left
+    } else {
+      out[i] = {p / rem, (rem - p) / rem};
+    }
+    rem = p >= rem - kChoiceMassTolerance ? 0.0 : rem - p;
+  }
+  return out;
+}
+
 GroundProgram::GroundProgram() {
   GroundNode t;
   t.kind = GroundNode::Kind::True;

@@ -20,7 +20,7 @@ struct RunOptions {
   std::string world;
   std::string out;
   std::string scenario;
-  double errorFactor = 0;
+  double errorFactor = -1;  // < 0: not given (the scenario's)
   int budget = 0;
   std::string update = "program";
   std::string resume;
@@ -77,8 +77,9 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", run->out, "output folder (default runs/<world>-<scenario>-s<seed>-<time>)");
   cmd->add_option("--scenario", run->scenario, "scenario to run (default: the file's first)");
-  cmd->add_option("--error-factor", run->errorFactor, "true sensor error rates = E x the modelled ones")
-      ->check(finitePositive());
+  cmd->add_option("--error-factor", run->errorFactor,
+                  "true sensor error rates = E x the modelled ones (0: a perfect camera; default: the scenario's)")
+      ->check(finiteNonNegative());
   cmd->add_option("--budget", run->budget, "steps a partition's policy keeps control (overrides run.max_partition_steps)")
       ->check(finitePositive());
   cmd->add_option("--update", run->update, "global belief update: program (inference with evidence) or lift (Eq. 13)")
@@ -109,7 +110,7 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
     coordinate::ExperimentOptions o;
     o.config = runConfigFor(options.configFile, options.overrides);
     o.scenario = run->scenario;
-    if (run->errorFactor > 0) o.errorFactor = run->errorFactor;
+    if (run->errorFactor >= 0) o.errorFactor = run->errorFactor;
     if (run->budget > 0) o.episodeBudget = run->budget;
     o.update = coordinate::parseGlobalUpdate(run->update);
     o.outDir = run->out;

@@ -38,6 +38,18 @@ inline CLI::Validator finitePositive() {
       "NUMBER > 0");
 }
 
+/// A finite number >= 0.
+inline CLI::Validator finiteNonNegative() {
+  return CLI::Validator(
+      [](std::string& text) {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v) || !(v >= 0))
+          return "'" + text + "' is not a finite number >= 0";
+        return std::string();
+      },
+      "NUMBER >= 0");
+}
+
 /// Prints "seed: N" to stderr: every run says its root seed.
 void announceSeed(const GlobalOptions& options);
 

@@ -31,6 +31,23 @@ struct ChoiceGroup {
   std::vector<int> facts;  ///< indices into GroundProgram::facts
 };
 
+/// Mass a group's members leave unshared below which there is no "none"
+/// outcome: `0.7::a; 0.3::b.` leaves 1 − 0.7 − 0.3 = 5.6e−17 in floating
+/// point, which is not a possible world (evidence ruling out a and b has
+/// probability 0).
+constexpr double kChoiceMassTolerance = 1e-12;
+
+/// The weights of a group's chain variables c_1..c_k (fact i = ¬c_1 ∧ … ∧
+/// ¬c_(i−1) ∧ c_i): P(c_i) = p_i / r_i and P(¬c_i) = (r_i − p_i) / r_i, with
+/// r_i = mass − p_1 − … − p_(i−1) the mass left before member i. A member
+/// that takes what is left, to within kChoiceMassTolerance, is certain
+/// (P(c_i) = 1); the members after it are impossible (P(c_i) = 0).
+struct ChainWeight {
+  double pTrue = 0;
+  double pFalse = 1;
+};
+std::vector<ChainWeight> chainWeights(const std::vector<double>& probabilities, double mass = 1.0);
+
 struct GroundNode {
   enum class Kind : uint8_t { True, Fact, And, Or };
   Kind kind = Kind::True;
