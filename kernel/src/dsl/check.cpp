@@ -786,18 +786,19 @@ class Checker {
             ++col;
           }
         }
-        if (!code.empty() && code.back() != '.') {
+        const bool unterminated = !code.empty() && code.back() != '.';
+        if (unterminated)
           error({k.loc.file, lastLine, lastCol, 1}, "the last ProbLog clause of this knowledge block does not end with '.'",
                 "end every clause with a full stop");
-        } else {
-          // read by the logic engine as the compiler will (logic_bridge.cpp), so that what it
-          // refuses (a syntax error, a probability nan or outside [0, 1]) is refused here, at its place
-          std::string padded(static_cast<size_t>(std::max(0, k.loc.line - 1)), '\n');
-          padded.append(static_cast<size_t>(std::max(0, k.loc.column - 1)), ' ');
-          padded += k.text;
-          if (!program) program.emplace();
-          program->loadString(padded, sink_, k.loc.file);
-        }
+        // read by the logic engine as the compiler will (logic_bridge.cpp), so that what it
+        // refuses (a syntax error, a probability nan or outside [0, 1]) is refused here, at its
+        // place; an unterminated last clause is read as if it ended, so the rest is checked too
+        std::string padded(static_cast<size_t>(std::max(0, k.loc.line - 1)), '\n');
+        padded.append(static_cast<size_t>(std::max(0, k.loc.column - 1)), ' ');
+        padded += k.text;
+        if (unterminated) padded += "\n.";
+        if (!program) program.emplace();
+        program->loadString(padded, sink_, k.loc.file);
         w_.knowledge.push_back({k.text, k.loc});
       }
     // The compiler writes these predicates itself (compile/problog_text.cpp,

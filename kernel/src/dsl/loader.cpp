@@ -50,7 +50,22 @@ class Loader {
         break;
       }
     }
+    if (imp.path.empty()) {
+      sink_.error(imp.loc, "an import needs a file name", "e.g. import \"house.world\"");
+      syntaxErrors_ = true;
+      return;
+    }
     if (found.empty()) {
+      for (const auto& c : candidates) {
+        std::error_code ec;
+        if (fs::is_directory(c, ec)) {
+          sink_.error(imp.loc, "imported \"" + imp.path + "\" is a folder, not a world file",
+                      "import a .world file inside it, e.g. import \"" +
+                          (fs::path(imp.path) / "house.world").generic_string() + "\"");
+          syntaxErrors_ = true;
+          return;
+        }
+      }
       std::string hint = "looked for " + candidates.front().lexically_normal().string();
       // a near miss in the same folder
       std::error_code ec;

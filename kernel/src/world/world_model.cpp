@@ -161,7 +161,7 @@ std::string WorldModel::describe() const {
     o << "objective task " << oname(objective.carried) << " " << objective.relation << " " << oname(objective.target)
       << " reward " << objective.taskReward << " beta " << objective.beta << " commit_reward " << objective.commitReward
       << "\n";
-  o << "knowledge " << knowledge.size() << " clauses\n";
+  o << "knowledge " << knowledge.size() << (knowledge.size() == 1 ? " block\n" : " blocks\n");
   for (const auto& s : scenarios) {
     o << "scenario " << s.name << (scenario && scenario->name == s.name ? " (selected)" : "") << " steps " << s.steps
       << " seed " << (s.seedGiven ? std::to_string(s.seed) : std::string("run")) << " error_factor "

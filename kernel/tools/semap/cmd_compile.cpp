@@ -167,8 +167,9 @@ int runStats(const CompileOptions& o, const GlobalOptions& options) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::cout << "world " << o.file << ": " << world.placements.size() << " placements, " << world.objects.size()
-            << " objects, " << parts.size() << " partitions\n\n";
+  auto count = [](size_t n, const char* noun) { return std::to_string(n) + " " + noun + (n == 1 ? "" : "s"); };
+  std::cout << "world " << world.name << " (" << o.file << "): " << count(world.placements.size(), "placement") << ", "
+            << count(world.objects.size(), "object") << ", " << count(parts.size(), "partition") << "\n\n";
   auto irText = [](const compile::PartitionSize& s) {
     std::ostringstream ir;
     for (size_t i = 0; i < s.informationRewardChoices.size(); ++i)

@@ -40,12 +40,16 @@ long bundledPartitionCount(const world::WorldModel& w) {
   return -1;
 }
 
+/// "1 room", "2 rooms".
+std::string count(size_t n, const std::string& noun) { return std::to_string(n) + " " + noun + (n == 1 ? "" : "s"); }
+
 std::string summary(const world::WorldModel& w) {
   std::ostringstream o;
-  o << w.name << ": " << w.rooms.size() << " rooms, " << w.placements.size() << " placements, "
-    << w.connections.size() << " connections, " << w.objects.size() << " objects, ";
+  o << w.name << ": " << count(w.rooms.size(), "room") << ", " << count(w.placements.size(), "placement") << ", "
+    << count(w.connections.size(), "connection") << ", " << count(w.objects.size(), "object") << ", ";
   long n = bundledPartitionCount(w);
-  if (!w.partitions.empty()) o << n << " explicit partitions";
+  if (!w.partitions.empty())
+    o << count(static_cast<size_t>(n), "explicit partition");
   else o << "partitions by " << w.partitioner << (n >= 0 ? " (" + std::to_string(n) + ")" : std::string());
   if (w.objective.kind == world::Objective::Kind::InformationGain)
     o << ", objective information gain (beta " << w.objective.beta << ")";
@@ -53,10 +57,10 @@ std::string summary(const world::WorldModel& w) {
     o << ", objective task carry " << w.objects[w.objective.carried].name << " " << w.objective.relation << " "
       << w.objects[w.objective.target].name;
   if (w.scenario)
-    o << ", scenario '" << w.scenario->name << "' (" << w.scenario->steps << " steps, " << w.scenario->moves.size()
-      << " moves, E " << w.scenario->sensorErrorFactor << ")";
+    o << ", scenario '" << w.scenario->name << "' (" << count(static_cast<size_t>(w.scenario->steps), "step") << ", "
+      << count(w.scenario->moves.size(), "move") << ", E " << w.scenario->sensorErrorFactor << ")";
   if (w.scenarios.size() > 1) o << " of " << w.scenarios.size();
-  o << ", " << w.files.size() << (w.files.size() == 1 ? " file" : " files");
+  o << ", " << count(w.files.size(), "file");
   return o.str();
 }
 
