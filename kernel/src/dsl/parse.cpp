@@ -200,6 +200,20 @@ class CollectingListener : public antlr4::BaseErrorListener {
 
     std::string message;
     std::string hint;
+    // A block's '}' forgotten: the next statement's keyword arrives where a
+    // setting or the '}' was expected.
+    const bool closesBlock = std::find(expected.begin(), expected.end(), "'}'") != expected.end();
+    bool startsStatement = false;
+    if (closesBlock && offending && offending->getType() != antlr4::Token::EOF) {
+      const antlr4::atn::ATN& atn = parser->getATN();
+      startsStatement = atn.nextTokens(atn.ruleToStartState[P::RuleStatement]).contains(offending->getType());
+    }
+    if (startsStatement) {
+      message = "missing '}' before " + quoteToken(got);
+      hint = "close the block before the next statement";
+      sink_.error(loc, message, hint);
+      return;
+    }
     if (msg.rfind("missing ", 0) == 0 && !expected.empty()) {
       message = "missing " + (expected.size() == 1 ? expected[0] : std::string("token")) + " before " + quoteToken(got);
     } else {
@@ -215,11 +229,16 @@ class CollectingListener : public antlr4::BaseErrorListener {
         message += "; expected a statement (room, placement, door, object, robot, sensor, scenario, ...)";
       } else {
         message += "; expected one of " + std::to_string(expected.size()) + " keywords";
+        std::string list;
+        for (size_t i = 0; i < expected.size(); ++i) list += (i ? ", " : "") + expected[i];
+        hint = "here: " + list;
       }
     }
     if (offending && offending->getType() == P::ID) {
       std::string guess = closestMatch(got, keywords);
       if (!guess.empty()) hint = "did you mean '" + guess + "'?";
+    } else if (got == "%" || got == "per") {
+      hint = "a number takes one unit, e.g. '0.01 per step' or '5 %', not two";
     } else if (offending && expectsName && !got.empty() && std::isalpha(static_cast<unsigned char>(got[0])) &&
                !vocabulary.getLiteralName(offending->getType()).empty()) {
       hint = quoteToken(got) + " is a keyword and cannot be used as a name";
