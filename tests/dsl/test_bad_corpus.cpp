@@ -62,6 +62,19 @@ TEST_P(BadCorpus, GivesItsExpectedDiagnostics) {
                        << rendered;
   }
   EXPECT_EQ(sink.errorCount(), expected.size()) << rendered;
+  // `// expect-warnings: N` holds the file to N warnings (a statement with a
+  // syntax error is left out of the checks, so it warns of nothing)
+  {
+    std::ifstream in(path);
+    std::string line;
+    static const std::regex warnings(R"(^\s*//\s*expect-warnings:\s*(\d+)\s*$)");
+    while (std::getline(in, line)) {
+      std::smatch m;
+      if (std::regex_match(line, m, warnings)) {
+        EXPECT_EQ(sink.diagnostics().size() - sink.errorCount(), std::stoul(m[1])) << rendered;
+      }
+    }
+  }
   // every diagnostic renders with its source line and caret
   for (const auto& d : sink.diagnostics())
     if (d.location.line > 0) {

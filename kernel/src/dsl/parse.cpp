@@ -146,6 +146,7 @@ class CollectingListener : public antlr4::BaseErrorListener {
   void syntaxError(antlr4::Recognizer* recognizer, antlr4::Token* offending, size_t line, size_t charPositionInLine,
                    const std::string& msg, std::exception_ptr) override {
     ++count;
+    if (offending && offending->getTokenIndex() != kNoToken) errorTokens.push_back(offending->getTokenIndex());
     // past what the sink keeps, count only: phrasing each error of a file of
     // garbage (its expected tokens, a "did you mean") is most of the time
     if (sink_.errorCount() >= DiagnosticSink::kKeptErrors) {
@@ -215,7 +216,13 @@ class CollectingListener : public antlr4::BaseErrorListener {
       return;
     }
     if (msg.rfind("missing ", 0) == 0 && !expected.empty()) {
-      message = "missing " + (expected.size() == 1 ? expected[0] : std::string("token")) + " before " + quoteToken(got);
+      std::string what = "token";
+      if (expected.size() <= 3) {
+        what.clear();
+        for (size_t i = 0; i < expected.size(); ++i)
+          what += (i == 0 ? "" : (i + 1 == expected.size() ? " or " : ", ")) + expected[i];
+      }
+      message = "missing " + what + " before " + quoteToken(got);
     } else {
       message = "unexpected " + quoteToken(got);
     }
@@ -242,11 +249,21 @@ class CollectingListener : public antlr4::BaseErrorListener {
     } else if (offending && expectsName && !got.empty() && std::isalpha(static_cast<unsigned char>(got[0])) &&
                !vocabulary.getLiteralName(offending->getType()).empty()) {
       hint = quoteToken(got) + " is a keyword and cannot be used as a name";
+      // `next to` for the relation next_to: a name split at a keyword
+      antlr4::TokenStream* tokens = parser->getTokenStream();
+      if (tokens && offending->getTokenIndex() > 0 && offending->getTokenIndex() != kNoToken) {
+        antlr4::Token* before = tokens->get(offending->getTokenIndex() - 1);
+        if (before && before->getType() == P::ID && before->getLine() == offending->getLine())
+          hint += "; did you mean '" + before->getText() + "_" + got + "'?";
+      }
     }
     sink_.error(loc, message, hint);
   }
 
   int count = 0;
+  /// The offending token of each parser error (a missing token inside a set
+  /// such as `'at' | 'to'` leaves no trace in the tree, only this).
+  std::vector<size_t> errorTokens;
 
  private:
   const SourceBuffer& source_;
@@ -319,8 +336,19 @@ bool broken(antlr4::tree::ParseTree* tree) {
 
 class Builder {
  public:
-  Builder(const SourceBuffer& source, DiagnosticSink& sink, WorldLexer::Open unclosed = {})
-      : source_(source), sink_(sink), unclosed_(std::move(unclosed)) {}
+  Builder(const SourceBuffer& source, DiagnosticSink& sink, WorldLexer::Open unclosed = {},
+          const std::vector<size_t>* errorTokens = nullptr)
+      : source_(source), sink_(sink), unclosed_(std::move(unclosed)), errorTokens_(errorTokens) {}
+
+  /// Whether a syntax error's offending token lies inside `ctx` after its
+  /// first token (an error at its first token belongs to what came before).
+  bool errorInside(antlr4::ParserRuleContext* ctx) const {
+    if (!errorTokens_ || !ctx || !ctx->getStart() || !ctx->getStop()) return false;
+    const size_t first = ctx->getStart()->getTokenIndex(), last = ctx->getStop()->getTokenIndex();
+    for (size_t t : *errorTokens_)
+      if (t > first && t <= last) return true;
+    return false;
+  }
 
   SourceLocation at(antlr4::Token* tok) const {
     SourceLocation loc{source_.name(), 0, 0, 1};
@@ -553,6 +581,7 @@ class Builder {
       Scenario s;
       s.name = name(c->ID());
       for (auto* item : c->scenarioItem()) {
+        if (broken(item) || errorInside(item)) continue;  // a syntax error: left out of the checks
         std::string head = item->getStart()->getText();
         if (item->setting()) {
           s.settings.push_back(setting(item->setting()));
@@ -590,6 +619,7 @@ class Builder {
   const SourceBuffer& source_;
   DiagnosticSink& sink_;
   WorldLexer::Open unclosed_;
+  const std::vector<size_t>* errorTokens_ = nullptr;
 };
 
 /// The text with every lone CR (old Mac line ends) made a LF, so that ANTLR,
@@ -642,7 +672,7 @@ ParseResult parse(const SourceBuffer& source, DiagnosticSink& sink) {
   parser.addErrorListener(&listener);
   parser.setErrorHandler(std::make_shared<WorldErrorStrategy>());
   P::FileContext* tree = parser.file();
-  Builder builder(source, sink, lexer.unclosed);
+  Builder builder(source, sink, lexer.unclosed, &listener.errorTokens);
   for (auto* st : tree->statement()) {
     if (broken(st)) {
       // rooms in a broken room block still declare their placements' names
