@@ -377,6 +377,23 @@ TEST(DslImports, AnImportingFilesPriorsAndInitialBeliefOverrideTheImportedOnes) 
   fs::remove_all(dir);
 }
 
+// Objects far smaller than the sensor's reference volume are hardly ever seen:
+// check warns, naming each one and how often it is found at best.
+TEST(DslLanguage, ObjectsTheCameraHardlySeesAreWarnedOf) {
+  const std::string house =
+      "world flat\nroom kitchen { placement table at (1, 1)  placement shelf at (2, 1) }\n"
+      "object keys kind keys volume 50 ml\nobject box kind box volume 2 l\n";
+  DiagnosticSink faint;
+  loadWorldFromString(house, "faint.world", faint);
+  ASSERT_FALSE(faint.hasErrors()) << faint.renderToString();
+  const std::string text = faint.renderToString();
+  EXPECT_NE(text.find("the camera finds 'keys' (0.05 l) at most 4 % of the time"), std::string::npos) << text;
+  EXPECT_EQ(text.find("'box'"), std::string::npos) << "a 2 l box is seen well with the 1 l default";
+  DiagnosticSink scaled;
+  loadWorldFromString(house + "sensor { reference volume 0.02 l }\n", "scaled.world", scaled);
+  EXPECT_TRUE(scaled.diagnostics().empty()) << scaled.renderToString();
+}
+
 TEST(DslLineEnds, LoneCarriageReturnsEndLines) {
   // old Mac text: every line ends with a CR alone
   const std::string text =

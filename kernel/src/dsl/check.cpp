@@ -446,6 +446,31 @@ class Checker {
     if (w_.sensor.falsePositive >= w_.sensor.maxDetection && s.count("false positive"))
       sink_.warning(s["false positive"]->loc, "the false-positive rate is not below the detection probability",
                     "a 'yes' then carries no information about the object");
+    // Objects much smaller than the reference volume are seen at a fraction
+    // of the camera's best even at their placement, so a look tells little
+    // and the solved policies may never look (with the default 1 l, a 0.3 l
+    // mug is seen at most 23 % of the time and 50 ml keys 4 %).
+    std::vector<std::string> faint;
+    SourceLocation firstFaint;
+    for (const auto& o : w_.objects) {
+      const double factor = 1 - std::exp(-o.volumeLitres / w_.sensor.referenceVolume);
+      if (factor >= 0.5) continue;
+      if (faint.empty()) firstFaint = o.location;
+      faint.push_back("'" + o.name + "' (" + fmtNumber(o.volumeLitres) + " l) at most " +
+                      fmtNumber(std::round(100 * w_.sensor.detection(0, o.volumeLitres))) + " %");
+    }
+    std::string list;
+    for (size_t i = 0; i < faint.size() && i < 6; ++i) list += (i ? ", " : "") + faint[i];
+    if (faint.size() > 6) list += ", ...";
+    if (!faint.empty())
+      sink_.warning(w_.sensor.location.file.empty() ? firstFaint : w_.sensor.location,
+                    "the camera finds " + list + " of the time, even looking at " +
+                        (faint.size() == 1 ? "its placement: a look tells little about it"
+                                           : "their placements: a look tells little about them"),
+                    "the volume factor is 1 - exp(-V / reference volume), here " +
+                        fmtNumber(w_.sensor.referenceVolume) +
+                        " l: give the sensor a reference volume near the objects' sizes, e.g. 'sensor { "
+                        "reference volume 0.1 l }'");
   }
 
   void partitions() {
