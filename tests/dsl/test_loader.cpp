@@ -394,6 +394,22 @@ TEST(DslLanguage, ObjectsTheCameraHardlySeesAreWarnedOf) {
   EXPECT_TRUE(scaled.diagnostics().empty()) << scaled.renderToString();
 }
 
+TEST(DslLanguage, ATasksThresholdAndCommitRewardAreWarnedOfAsWithoutEffect) {
+  DiagnosticSink sink;
+  loadWorldFromString(
+      "world flat\nroom kitchen { placement table at (1, 1)  placement shelf at (2, 1) }\n"
+      "sensor { reference volume 0.1 l }\nrobot { start at table  gripper }\n"
+      "object can kind can volume 0.33 l\nobject box kind box volume 1 l\n"
+      "objective task carry can next_to box\n  reward 10\n  threshold 0.9\n  commit reward 0.19\n",
+      "task.world", sink);
+  ASSERT_FALSE(sink.hasErrors()) << sink.renderToString();
+  const std::string text = sink.renderToString();
+  EXPECT_NE(text.find("task.world:9:3: warning: 'threshold' has no effect in a task objective"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("task.world:10:3: warning: 'commit reward' has no effect in a task objective"), std::string::npos)
+      << text;
+}
+
 TEST(DslLineEnds, LoneCarriageReturnsEndLines) {
   // old Mac text: every line ends with a CR alone
   const std::string text =

@@ -728,6 +728,11 @@ class Checker {
     std::vector<std::string> allowed{"threshold", "commit reward"};
     if (obj->task) allowed.push_back("reward");
     auto s = merge(blocks, allowed, obj->task ? "task objective" : "information-gain objective");
+    if (obj->task)
+      for (const char* key : {"threshold", "commit reward"})
+        if (s.count(key))
+          sink_.warning(s[key]->loc, std::string("'") + key + "' has no effect in a task objective",
+                        "a task's POMDPs have no information rewards (commits): only 'reward' and the costs count");
     if (s.count("threshold")) {
       double beta = 0;
       if (value(s["threshold"]->value, Dim::Probability, beta, "the commit threshold beta")) {
