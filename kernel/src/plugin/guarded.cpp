@@ -4,8 +4,10 @@
 #include <boost/core/demangle.hpp>
 
 #include <cmath>
+#include <iomanip>
 #include <new>
 #include <set>
+#include <sstream>
 
 #include "semap/core/diagnostics.hpp"
 #include "semap/core/error.hpp"
@@ -32,6 +34,14 @@ ParamSet completeParams(const std::string& plugin, const std::vector<ParamSpec>&
 }
 
 namespace {
+
+/// A bound in a message: enough digits that two that differ by the guard's
+/// tolerance print differently.
+std::string formatBound(double v) {
+  std::ostringstream out;
+  out << std::setprecision(10) << v;
+  return out.str();
+}
 
 /// `message` starting with "plugin '<plugin>': " (unless it already does).
 std::string naming(const std::string& plugin, const std::string& message) {
@@ -179,7 +189,26 @@ class GuardedSolver final : public GuardedBase<Solver> {
       if (!a.values.allFinite()) throw bad("alpha vector " + std::to_string(i) + " with a non-finite value");
     }
     if (r.policy.numStates == 0) r.policy.numStates = model.numStates();
+    if (r.policy.numStates != model.numStates())
+      throw bad("a policy with numStates = " + std::to_string(r.policy.numStates) + " for " +
+                std::to_string(model.numStates()) + " states");
     if (!std::isfinite(r.lowerBound)) throw bad("a non-finite lower bound");
+    // The bounds are what `semap solve`, run manifests and the coordinator's
+    // partition values report: the lower one must be the policy's own value.
+    // Both sides are sums of the same doubles, so only rounding may separate
+    // them; 1e-6 relative is far above that and far below any real error.
+    const double value = r.policy.value(initialBelief);
+    auto tolerance = [](double v) { return 1e-6 * (1 + std::abs(v)); };
+    if (std::abs(r.lowerBound - value) > tolerance(value))
+      throw bad("lower bound " + formatBound(r.lowerBound) + ", but its policy's value at the initial belief is " +
+                formatBound(value) + " (lowerBound must be policy.value(initialBelief))");
+    if (r.upperBound) {
+      if (!capabilities_.upperBound)
+        throw bad("an upper bound (" + formatBound(*r.upperBound) + ") but does not declare the upperBound capability");
+      if (!std::isfinite(*r.upperBound)) throw bad("a non-finite upper bound");
+      if (*r.upperBound < r.lowerBound - tolerance(r.lowerBound))
+        throw bad("upper bound " + formatBound(*r.upperBound) + " below its lower bound " + formatBound(r.lowerBound));
+    }
     return r;
   }
 };
