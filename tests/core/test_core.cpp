@@ -4,12 +4,15 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <set>
 #include <thread>
 #include <vector>
 
 #include "semap/core/diagnostics.hpp"
+#include "semap/core/error.hpp"
+#include "semap/core/files.hpp"
 #include "semap/core/memory.hpp"
 #include "semap/core/parallel.hpp"
 #include "semap/core/seeder.hpp"
@@ -171,4 +174,31 @@ TEST(Diagnostics, PastTenThousandErrorsTheSinkOnlyCounts) {
   EXPECT_EQ(sink.errorCount(), semap::DiagnosticSink::kKeptErrors + 5);
   EXPECT_EQ(sink.diagnostics().size(), semap::DiagnosticSink::kKeptErrors + 1) << "the errors past the cap are counted";
   EXPECT_NE(sink.renderToString().find("... and 9955 more errors"), std::string::npos) << "the count is of all of them";
+}
+
+TEST(Files, AWriteThatThrowsLeavesTheTargetAsItWasAndNoTemporary) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "semap-core-atomic-write";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string target = (dir / "out.txt").string();
+  auto fails = [](std::ostream& out) {
+    out << "half of it";
+    throw InputError("the writer gave up");
+  };
+  EXPECT_THROW(writeFileAtomically(target, fails), InputError);
+  EXPECT_FALSE(std::filesystem::exists(target));
+  writeFileAtomically(target, [](std::ostream& out) { out << "whole"; });
+  EXPECT_THROW(writeFileAtomically(target, fails), InputError);
+  std::ifstream in(target);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "whole");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
+  // a folder that does not exist: the target's name in the message
+  try {
+    writeFileAtomically((dir / "no" / "such.txt").string(), [](std::ostream& out) { out << "x"; });
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("such.txt: cannot open file for writing"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }

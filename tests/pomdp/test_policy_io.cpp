@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <iterator>
+
 #include "semap/core/error.hpp"
 #include "semap/pomdp/policy_io.hpp"
 
@@ -102,4 +105,30 @@ TEST(PolicyIo, NonFiniteValuesAndAbsurdLengthsAreRefused) {
       "<Policy>\n<AlphaVector vectorLength=\"2000000000\" numVectors=\"1\">\n<Vector action=\"0\">1 1</Vector>\n"
       "</AlphaVector></Policy>\n");
   EXPECT_EQ(huge.rfind("p.policy:2:1: error: vectorLength 2000000000 is more than the reader supports", 0), 0u) << huge;
+}
+
+TEST(PolicyIo, AWriteThatFailsHalfWayLeavesNoFile) {
+  // a policy that cannot be written whole (its vectors disagree with
+  // numStates) used to leave the file cut off after its first vector's tag
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "semap-policy-io-atomic";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  Policy bad;
+  bad.numStates = 5;
+  bad.vectors.push_back({Vector::Constant(2, 1.0), 0, {}});
+  const std::string fresh = (dir / "new.policy").string();
+  EXPECT_THROW(writePolicyFile(bad, fresh, "m"), Error);
+  EXPECT_FALSE(std::filesystem::exists(fresh));
+  // a file already there is left as it was
+  Policy good;
+  good.numStates = 2;
+  good.vectors.push_back({Vector::Constant(2, 1.0), 0, {}});
+  const std::string old = (dir / "old.policy").string();
+  writePolicyFile(good, old, "m");
+  const Policy before = readPolicyFile(old);
+  EXPECT_THROW(writePolicyFile(bad, old, "m"), Error);
+  EXPECT_EQ(readPolicyFile(old).vectors[0].values, before.vectors[0].values);
+  // and no temporary is left beside it
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
+  std::filesystem::remove_all(dir);
 }

@@ -1,6 +1,9 @@
 #include "semap/core/files.hpp"
 
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
 #include <system_error>
 
 #include "semap/core/error.hpp"
@@ -25,6 +28,40 @@ void refuseOverwritingInput(const std::string& output, const std::vector<std::st
     if (std::filesystem::equivalent(output, input, same) && !same)
       throw InputError(option + " " + output + ": that is the input file " + input +
                        "; writing there would destroy it (choose another name)");
+  }
+}
+
+void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec)) {  // a device or a pipe: nothing to replace
+    std::ofstream out(path, std::ios::binary);
+    if (!out) throw InputError(path + ": cannot open file for writing");
+    write(out);
+    out.flush();
+    if (!out) throw InputError(path + ": write error");
+    return;
+  }
+  const fs::path target(path);
+  fs::path temporary = target;
+  temporary.replace_filename("." + target.filename().string() + "." + std::to_string(::getpid()) + ".tmp");
+  auto discard = [&] {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+  };
+  try {
+    {
+      std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+      if (!out) throw InputError(path + ": cannot open file for writing");
+      write(out);
+      out.flush();
+      if (!out) throw InputError(path + ": write error");
+    }
+    fs::rename(temporary, target, ec);
+    if (ec) throw InputError(path + ": cannot write (" + ec.message() + ")");
+  } catch (...) {
+    discard();
+    throw;
   }
 }
 

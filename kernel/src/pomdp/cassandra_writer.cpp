@@ -9,6 +9,7 @@
 #include <unordered_set>
 
 #include "semap/core/error.hpp"
+#include "semap/core/files.hpp"
 #include "semap/pomdp/io.hpp"
 #include "shortest_number.hpp"
 
@@ -119,11 +120,8 @@ void writePomdp(const Model& input, std::ostream& out) {
 }
 
 void writePomdpFile(const Model& model, const std::string& path) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path + ": cannot open file for writing");
-  writePomdp(model, out);
-  out.flush();
-  if (!out) throw InputError(path + ": write error");
+  // whole or absent: a write that fails half-way leaves no truncated file
+  writeFileAtomically(path, [&](std::ostream& out) { writePomdp(model, out); });
 }
 
 std::string toPomdpString(const Model& model) {

@@ -15,6 +15,7 @@
 
 #include "semap/core/diagnostics.hpp"
 #include "semap/core/error.hpp"
+#include "semap/core/files.hpp"
 #include "semap/pomdp/io.hpp"
 #include "shortest_number.hpp"
 
@@ -261,11 +262,8 @@ void writePolicy(const Policy& policy, std::ostream& out, const std::string& mod
 }
 
 void writePolicyFile(const Policy& policy, const std::string& path, const std::string& modelName) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path + ": cannot open file for writing");
-  writePolicy(policy, out, modelName);
-  out.flush();
-  if (!out) throw InputError(path + ": write error");
+  // whole or absent: a write that fails half-way leaves no truncated file
+  writeFileAtomically(path, [&](std::ostream& out) { writePolicy(policy, out, modelName); });
 }
 
 Policy parsePolicy(const std::string& text, const std::string& sourceName, std::string* modelName) {

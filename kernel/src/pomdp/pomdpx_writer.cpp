@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "semap/core/error.hpp"
+#include "semap/core/files.hpp"
 #include "shortest_number.hpp"
 
 namespace semap::pomdp {
@@ -160,11 +161,8 @@ void writePomdpx(const FactoredModel& m, std::ostream& out) {
 }
 
 void writePomdpxFile(const FactoredModel& model, const std::string& path) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path + ": cannot open file for writing");
-  writePomdpx(model, out);
-  out.flush();
-  if (!out) throw InputError(path + ": write error");
+  // whole or absent: a write that fails half-way leaves no truncated file
+  writeFileAtomically(path, [&](std::ostream& out) { writePomdpx(model, out); });
 }
 
 }  // namespace semap::pomdp

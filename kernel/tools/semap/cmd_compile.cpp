@@ -42,16 +42,8 @@ std::vector<std::string> splitList(const std::string& text) {
 }
 
 void writeText(const std::filesystem::path& path, const std::string& text) {
-  // write-then-rename: a failed run never leaves half a file behind
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError(path.string() + ": cannot write");
-    out << text;
-    if (!out) throw InputError(path.string() + ": write failed");
-  }
-  std::filesystem::rename(tmp, path);
+  // write-then-rename: a failed run never leaves half a file (or its temporary) behind
+  writeFileAtomically(path.string(), [&](std::ostream& out) { out << text; });
 }
 
 nlohmann::json partitionJson(const compile::CompiledPartition& p, const world::WorldModel& w) {

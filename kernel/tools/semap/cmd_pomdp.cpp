@@ -218,11 +218,7 @@ void runGraph(const GraphArgs& args) {
   std::ostringstream dot;
   pomdp::writePolicyGraphDot(model, graph, dot);
   if (args.output) {
-    std::ofstream out(*args.output, std::ios::binary);
-    if (!out) throw InputError(*args.output + ": cannot open file for writing");
-    out << dot.str();
-    out.flush();
-    if (!out) throw InputError(*args.output + ": write error");
+    writeFileAtomically(*args.output, [&](std::ostream& out) { out << dot.str(); });
   } else {
     std::cout << dot.str();
   }

@@ -2,6 +2,8 @@
 /// @file Output folders: created with a message that names them, never an
 /// escaping std::filesystem_error.
 
+#include <functional>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -18,5 +20,14 @@ void createOutputFolder(const std::string& path);
 /// is fine; an empty one is an error ("no file name").
 void refuseOverwritingInput(const std::string& output, const std::vector<std::string>& inputs,
                             const std::string& option);
+
+/// Writes the file `path` through `write` so that it is whole or absent: into
+/// a temporary beside it, renamed over `path` once complete. When `write`
+/// throws or the stream fails, the temporary is removed and `path` is left as
+/// it was (no truncated file). A `path` that exists and is not a regular file
+/// (/dev/stdout, a named pipe) is written directly. Throws InputError naming
+/// `path` ("cannot open file for writing", "write error"), or what `write`
+/// threw.
+void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 }  // namespace semap
