@@ -29,9 +29,11 @@ std::shared_ptr<Solver> loadSarsop(const std::map<std::string, ParamValue>& set 
   return solver;
 }
 
-SolveResult solveFor(Solver& solver, const pomdp::Model& model, double seconds, int64_t iterations = INT64_MAX) {
+SolveResult solveFor(Solver& solver, const pomdp::Model& model, double seconds, int64_t iterations = INT64_MAX,
+                     double precision = pomdp::Termination().precision) {
   pomdp::Termination t;
   t.timeLimitSeconds = seconds;
+  t.precision = precision;
   t.maxIterations = iterations;
   return solver.solve(model, model.initialBelief, t, 42);
 }
@@ -47,8 +49,8 @@ TEST(SarsopPlugin, DeclaresItselfAndItsParameters) {
   EXPECT_TRUE(c.informationRewards);
   std::map<std::string, ParamSpec> specs;
   for (const auto& p : solver->parameters()) specs[p.name] = p;
-  ASSERT_EQ(specs.count("precision"), 1u);
-  EXPECT_DOUBLE_EQ(std::get<double>(specs["precision"].defaultValue), 1e-3);
+  // the target gap is the termination's precision, a general key of [solver]
+  EXPECT_EQ(specs.count("precision"), 0u);
   EXPECT_DOUBLE_EQ(std::get<double>(specs["kappa"].defaultValue), 0.5);
   EXPECT_DOUBLE_EQ(std::get<double>(specs["delta"].defaultValue), 0.1);
   EXPECT_EQ(specs.count("prune_growth"), 1u);
@@ -106,12 +108,12 @@ INSTANTIATE_TEST_SUITE_P(SharedProblems, SarsopExact,
 TEST(SarsopPlugin, FactoredInformationRewardsMatchTheFlattenedModel) {
   // identical transitions make this room slow to close fully: solve both forms
   // to a gap of 0.05 and compare their brackets
-  auto solver = loadSarsop({{"precision", 0.01}});
+  auto solver = loadSarsop();
   const pomdp::Model factored = testmodels::irRoom(2, 0.9);
   const pomdp::Model flat = pomdp::flattenInformationRewards(factored);
   ASSERT_EQ(flat.numActions(), 2 * 3 * 3);
-  const SolveResult a = solveFor(*solver, factored, 30);
-  const SolveResult b = solveFor(*solver, flat, 30);
+  const SolveResult a = solveFor(*solver, factored, 30, INT64_MAX, 0.01);
+  const SolveResult b = solveFor(*solver, flat, 30, INT64_MAX, 0.01);
   ASSERT_EQ(a.status, pomdp::SolveStatus::Converged) << a.message;
   ASSERT_EQ(b.status, pomdp::SolveStatus::Converged) << b.message;
   // both bracket the same optimum

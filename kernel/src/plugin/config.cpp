@@ -268,7 +268,7 @@ class Builder {
       if (!spec) {
         std::vector<std::string> names;
         auto add = [&names](const std::string& n) {
-          if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);  // sarsop's precision
+          if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
         };
         if (generalKeys)
           for (const auto& s : *generalKeys) add(s.name);

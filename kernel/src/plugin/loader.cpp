@@ -7,6 +7,7 @@
 #include <boost/dll/shared_library.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -20,6 +21,7 @@
 #include "semap/core/error.hpp"
 #include "semap/core/log.hpp"
 #include "semap/core/version.hpp"
+#include "semap/plugin/config.hpp"
 #include "semap/plugin/descriptor.hpp"
 
 #ifndef SEMAP_INSTALL_PLUGIN_DIR
@@ -436,6 +438,36 @@ std::string describeException(const std::exception& e) {
   return boost::core::demangle(typeid(e).name()) + ": " + e.what();
 }
 
+/// Why no run could ever set a parameter called `name` of a `category`
+/// plugin, as the end of a sentence; nullopt when it is a usable name. The
+/// section's own keys win over a plugin's (`name` chooses the plugin; in
+/// [solver], timeout, precision, ... set the termination), so such a
+/// parameter would keep its default forever; and the run configuration is
+/// printed as TOML (`semap config`, run manifests) with the names unquoted.
+std::optional<std::string> unusableParameterName(Category category, const std::string& name) {
+  const std::string section = "[" + toString(category) + "]";
+  if (name == "name") return "but 'name' is the " + section + " key that chooses the plugin; rename the parameter";
+  if (category == Category::Solver) {
+    std::string general;
+    bool reserved = false;
+    for (const auto& k : solveKeys()) {
+      general += (general.empty() ? "" : ", ") + k.name;
+      reserved = reserved || k.name == name;
+    }
+    if (reserved)
+      return "a general solve key of " + section + " (" + general + ") that sets the termination every solver " +
+             "gets (pomdp::Termination), so the parameter could never be set; read the termination instead, " +
+             "or rename the parameter";
+  }
+  const bool bare = std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+  if (!bare)
+    return "which is not a TOML bare key (only letters, digits, '_' and '-'): the printed run configuration "
+           "could not be read back; rename the parameter";
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::shared_ptr<Plugin> loadPluginFile(const fs::path& file) {
@@ -501,6 +533,9 @@ PluginManifest describePluginFile(const fs::path& file) {
   std::set<std::string> names;
   for (auto& p : m.parameters) {
     if (p.name.empty()) throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "' declares a parameter without a name");
+    if (auto why = unusableParameterName(m.category, p.name))
+      throw PluginError::withMessage(m.name,
+                                     f + ": plugin '" + m.name + "' declares parameter '" + p.name + "', " + *why);
     if (!names.insert(p.name).second)
       throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "' declares parameter '" + p.name + "' twice");
     if (p.type == ParamType::Choice && p.choices.empty())
@@ -611,6 +646,9 @@ std::shared_ptr<Plugin> loadPlugin(Category category, const std::string& name) {
     throw PluginError(name, "info(), capabilities() or parameters() threw an exception that is not a std::exception");
   }
   for (auto& spec : actual.parameters) {  // as describePluginFile stores defaults (an Int default of a Real as Real)
+    if (auto why = unusableParameterName(actual.category, spec.name))
+      throw PluginError::withMessage(
+          name, m.library.string() + ": plugin '" + name + "' declares parameter '" + spec.name + "', " + *why);
     ParamValue v = spec.defaultValue;
     if (!checkParam(spec, v)) spec.defaultValue = v;
   }

@@ -8,10 +8,6 @@
 
 namespace semap::sarsop {
 
-namespace {
-constexpr double kDefaultPrecision = 1e-3;
-}
-
 class SarsopSolver : public Solver {
  public:
   SarsopSolver() { configure(ParamSet(parameters())); }
@@ -33,9 +29,6 @@ class SarsopSolver : public Solver {
 
   std::vector<ParamSpec> parameters() const override {
     return {
-        ParamSpec::real("precision", kDefaultPrecision, 0.0, std::nullopt,
-                        "target gap between the bounds at the initial belief; when left at its default the "
-                        "termination's precision (--precision) applies"),
         ParamSpec::real("kappa", 0.5, 1e-6, 1.0,
                         "trial improvement factor: each trial aims to cut the gap at the root by this fraction"),
         ParamSpec::real("delta", 0.1, 0.0, 2.0,
@@ -70,14 +63,14 @@ class SarsopSolver : public Solver {
     o.progressInterval = params.getReal("progress_interval");
     o.parallel = params.getBool("parallel");
     options_ = o;
-    precision_ = params.getReal("precision");
   }
 
   SolveResult solve(const pomdp::Model& model, const pomdp::Vector& initialBelief,
                     const pomdp::Termination& termination, uint64_t /*seed: SARSOP draws nothing*/,
                     const ProgressCallback& progress) override {
-    pomdp::Termination t = termination;
-    if (precision_ != kDefaultPrecision) t.precision = precision_;
+    // the target gap at b0 is the termination's precision (--precision,
+    // [solver] precision), as for every solver
+    const pomdp::Termination& t = termination;
     const pomdp::TerminationWatch watch(t);
     try {
       SarsopEngine engine(model, options_, [&] { return watch.interrupted(); });
@@ -95,7 +88,6 @@ class SarsopSolver : public Solver {
 
  private:
   SarsopOptions options_;
-  double precision_ = kDefaultPrecision;
 };
 
 }  // namespace semap::sarsop
