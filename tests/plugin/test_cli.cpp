@@ -24,8 +24,14 @@ struct CliRun {
   std::string out;  // stdout and stderr together
 };
 
+/// Runs the shell command `cmd` (stderr joined to stdout).
+CliRun shell(const std::string& cmd);
+
 CliRun semapCli(const std::string& args, const std::string& pluginPath) {
-  std::string cmd = "SEMAP_PLUGIN_PATH='" + pluginPath + "' '" SEMAP_CLI "' " + args + " 2>&1";
+  return shell("SEMAP_PLUGIN_PATH='" + pluginPath + "' '" SEMAP_CLI "' " + args + " 2>&1");
+}
+
+CliRun shell(const std::string& cmd) {
   CliRun r;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (!pipe) return r;
@@ -370,4 +376,18 @@ TEST(Cli, ALibraryWithoutManifestIsWarnedAboutOncePerCommand) {
   size_t count = 0;
   for (size_t at = r.out.find("no manifest"); at != std::string::npos; at = r.out.find("no manifest", at + 1)) ++count;
   EXPECT_EQ(count, 1u) << r.out;
+}
+
+TEST(Cli, CheckAcceptsAManifestStaleOnlyInTheKernelPatchNumber) {
+  // abi-policy.md allows a patch difference; --check said "refused" while every command loaded it
+  semap::test::PluginFolder folder;
+  const auto json = folder.dir / "libsemap-fixture.json";
+  semap::PluginManifest m = semap::readManifest(json);
+  const std::string ours = m.kernelVersion;
+  m.kernelVersion = ours.substr(0, ours.rfind('.')) + ".99";
+  semap::writeManifest(m, json);
+  CliRun r = semapCli("plugins --category solver --check", folder.dir.string());
+  EXPECT_EQ(r.rc, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("load check:   ok (loaded; note: the manifest says kernel version " + m.kernelVersion +
+                               ", the library " + ours + ": only the patch number differs"));
 }

@@ -426,7 +426,8 @@ TEST(Loader, AnInfoThatThrowsANonStandardExceptionIsRefusedNotFatal) {
     FAIL();
   } catch (const PluginError& e) {
     EXPECT_THAT(e.what(),
-                HasSubstr("fixture-info-throws.so: plugin 'fixture' threw an exception that is not a std::exception"));
+                HasSubstr("fixture-info-throws.so: plugin 'fixture': info(), capabilities() or parameters() threw an "
+                          "exception that is not a std::exception"));
   }
   // the good fixture's manifest beside a library whose info() throws (in a
   // folder of its own: a path once loaded may stay loaded)

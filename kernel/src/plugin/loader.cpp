@@ -7,6 +7,8 @@
 #include <boost/dll/shared_library.hpp>
 
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cctype>
 #include <cstdlib>
 #include <cstring>
@@ -14,6 +16,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <system_error>
 
 #include <nlohmann/json.hpp>
 
@@ -343,6 +346,24 @@ std::optional<unsigned> otherAbi(const boost::dll::shared_library& lib) {
 
 bool nullOrEmpty(const char* s) { return s == nullptr || *s == '\0'; }
 
+/// dlopen's own sentence out of Boost.DLL's exception: "load() failed
+/// (dlerror system message: X): Bad file descriptor" is X. The errno text
+/// Boost appends is whatever errno held, unrelated to the library.
+std::string dlopenReason(const std::exception& e) {
+  const std::string what = e.what();
+  const std::string marker = "dlerror system message: ";
+  const size_t start = what.find(marker);
+  const size_t end = what.rfind(')');
+  if (start != std::string::npos && end != std::string::npos && end > start + marker.size())
+    return what.substr(start + marker.size(), end - start - marker.size());
+  if (const auto* system = dynamic_cast<const std::system_error*>(&e)) {
+    const std::string tail = ": " + system->code().message();
+    if (what.size() > tail.size() && what.compare(what.size() - tail.size(), tail.size(), tail) == 0)
+      return what.substr(0, what.size() - tail.size());
+  }
+  return what;
+}
+
 struct Checked {
   std::shared_ptr<boost::dll::shared_library> library;
   const semap_plugin_descriptor* descriptor = nullptr;
@@ -363,7 +384,7 @@ Checked openAndCheck(const fs::path& file) {
     c.library = std::make_shared<boost::dll::shared_library>(file, boost::dll::load_mode::rtld_now |
                                                                      boost::dll::load_mode::rtld_local);
   } catch (const std::exception& e) {
-    throw refuse(std::string("is not a loadable shared library (") + e.what() + ")");
+    throw refuse("is not a loadable shared library (" + dlopenReason(e) + ")");
   }
   const auto& lib = *c.library;
   if (!lib.has(SEMAP_PLUGIN_SYMBOL_NAME)) {
@@ -470,8 +491,10 @@ std::optional<std::string> unusableParameterName(Category category, const std::s
 
 }  // namespace
 
-std::shared_ptr<Plugin> loadPluginFile(const fs::path& file) {
-  Checked c = openAndCheck(file);
+namespace {
+
+/// Creates the instance of a library whose descriptor passed openAndCheck.
+std::shared_ptr<Plugin> createInstance(const fs::path& file, const Checked& c) {
   const semap_plugin_descriptor* d = c.descriptor;
   const std::string f = file.string();
   const std::string name = d->name;
@@ -498,10 +521,21 @@ std::shared_ptr<Plugin> loadPluginFile(const fs::path& file) {
   return instance;
 }
 
-PluginManifest describePluginFile(const fs::path& file) {
+/// What a library declares, and the instance that declared it.
+struct Described {
+  PluginManifest manifest;
+  std::shared_ptr<Plugin> instance;
+};
+
+/// Loads `file`, creates one instance and reads what it declares; refuses
+/// (PluginError naming the file) what no manifest could fix: info()
+/// disagreeing with the descriptor, malformed parameter declarations. What
+/// semap-manifest, --check and the loader all run.
+Described describeLoaded(const fs::path& file) {
   Checked c = openAndCheck(file);
   const semap_plugin_descriptor* d = c.descriptor;
-  PluginManifest m;
+  Described out;
+  PluginManifest& m = out.manifest;
   m.library = file;
   m.name = d->name;
   m.category = c.category;
@@ -511,24 +545,26 @@ PluginManifest describePluginFile(const fs::path& file) {
   m.kernelVersion = d->kernel_version;
   m.compiler = d->compiler;
   m.cxxAbi = d->cxx_abi;
-  std::shared_ptr<Plugin> instance = loadPluginFile(file);
+  out.instance = createInstance(file, c);
   const std::string f = file.string();
+  const std::string calls = "info(), capabilities() or parameters() threw ";
+  PluginInfo info;
   try {
-    m.capabilities = instance->capabilities();
-    m.parameters = instance->parameters();
-    PluginInfo info = instance->info();
-    if (info.name != m.name || info.category != m.category)
-      throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "': info() says " +
-                                                 toString(info.category) + " '" + info.name +
-                                                 "', its descriptor " + toString(m.category) + " '" + m.name + "'");
-  } catch (const PluginError&) {
-    throw;
+    m.capabilities = out.instance->capabilities();
+    m.parameters = out.instance->parameters();
+    info = out.instance->info();
   } catch (const std::exception& e) {
-    throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "' threw " + describeException(e));
+    throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "': " + calls + describeException(e));
   } catch (...) {
-    throw PluginError::withMessage(m.name,
-                                   f + ": plugin '" + m.name + "' threw an exception that is not a std::exception");
+    throw PluginError::withMessage(
+        m.name, f + ": plugin '" + m.name + "': " + calls + "an exception that is not a std::exception");
   }
+  // the version is the descriptor's too: a manifest lists it, and the two must agree
+  if (info.name != m.name || info.category != m.category || info.version != m.version)
+    throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "': info() says " + toString(info.category) +
+                                               " '" + info.name + "' version " + info.version +
+                                               ", its descriptor (SEMAP_EXPORT_PLUGIN) " + toString(m.category) + " '" +
+                                               m.name + "' version " + m.version + "; make them agree");
   // Declared parameters must be well-formed: unique names, valid defaults.
   std::set<std::string> names;
   for (auto& p : m.parameters) {
@@ -543,16 +579,44 @@ PluginManifest describePluginFile(const fs::path& file) {
     ParamValue v = p.defaultValue;
     if (auto err = checkParam(p, v))
       throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "': the default of " + *err);
-    p.defaultValue = v;
+    p.defaultValue = v;  // as the manifest stores it (an Int default of a Real as Real)
   }
-  return m;
+  return out;
 }
+
+}  // namespace
+
+std::shared_ptr<Plugin> loadPluginFile(const fs::path& file) { return createInstance(file, openAndCheck(file)); }
+
+PluginManifest describePluginFile(const fs::path& file) { return describeLoaded(file).manifest; }
 
 namespace {
 
+/// A manifest value in a sentence: numbers as short as they round-trip,
+/// strings quoted, lists in parentheses.
+std::string shown(const json& v) {
+  if (v.is_null()) return "none";
+  if (v.is_string()) return "'" + v.get<std::string>() + "'";
+  if (v.is_number_float()) {
+    std::array<char, 32> text{};
+    const auto end = std::to_chars(text.data(), text.data() + text.size(), v.get<double>()).ptr;
+    return std::string(text.data(), end);
+  }
+  if (v.is_array()) {
+    std::string list;
+    for (const auto& e : v) list += (list.empty() ? "" : ", ") + shown(e);
+    return "(" + list + ")";
+  }
+  return v.dump();
+}
+
 /// The first field in which `listed` (a manifest) and `actual` (what the
-/// library declares) differ, as a phrase; nullopt when they agree.
-std::optional<std::string> manifestDifference(const PluginManifest& listed, const PluginManifest& actual) {
+/// library declares) differ, as a phrase naming that field; nullopt when
+/// they agree. Kernel versions that differ only in the patch number agree,
+/// as the loader accepts such a library (docs/abi-policy.md); `note` then
+/// says so.
+std::optional<std::string> manifestDifference(const PluginManifest& listed, const PluginManifest& actual,
+                                              std::string* note = nullptr) {
   auto differs = [](const std::string& field, const std::string& a, const std::string& b) {
     return std::optional<std::string>(field + " " + a + " in the manifest, " + b + " in the library");
   };
@@ -561,22 +625,34 @@ std::optional<std::string> manifestDifference(const PluginManifest& listed, cons
                    toString(actual.category) + " '" + actual.name + "'");
   if (listed.version != actual.version) return differs("version", listed.version, actual.version);
   if (listed.abi != actual.abi) return differs("ABI", std::to_string(listed.abi), std::to_string(actual.abi));
-  if (listed.kernelVersion != actual.kernelVersion)
-    return differs("kernel version", listed.kernelVersion, actual.kernelVersion);
+  if (listed.kernelVersion != actual.kernelVersion) {
+    auto a = majorMinor(listed.kernelVersion.c_str()), b = majorMinor(actual.kernelVersion.c_str());
+    if (!a || !b || *a != *b) return differs("kernel version", listed.kernelVersion, actual.kernelVersion);
+    if (note)
+      *note = "the manifest says kernel version " + listed.kernelVersion + ", the library " + actual.kernelVersion +
+              ": only the patch number differs, which the loader allows (semap-manifest on " + actual.library.string() +
+              " updates the manifest)";
+  }
   if (listed.compiler != actual.compiler) return differs("compiler", listed.compiler, actual.compiler);
   if (listed.cxxAbi != actual.cxxAbi) return differs("C++ ABI", listed.cxxAbi, actual.cxxAbi);
-  // capabilities and parameters: compared as the manifest writes them
+  // capabilities and parameters: compared as the manifest writes them, field by field
   const json a = toJson(listed), b = toJson(actual);
-  if (a["capabilities"] != b["capabilities"])
-    return differs("capabilities", a["capabilities"].dump(), b["capabilities"].dump());
+  for (const auto& [capability, value] : a["capabilities"].items())
+    if (!b["capabilities"].contains(capability) || b["capabilities"][capability] != value)
+      return differs("capability " + capability, shown(value), shown(b["capabilities"].value(capability, json())));
   if (a["parameters"] != b["parameters"]) {
     std::string la, lb;
     for (const auto& p : a["parameters"]) la += (la.empty() ? "" : ", ") + p["name"].get<std::string>();
     for (const auto& p : b["parameters"]) lb += (lb.empty() ? "" : ", ") + p["name"].get<std::string>();
     if (la != lb) return differs("parameters", "(" + la + ")", "(" + lb + ")");
-    for (size_t i = 0; i < a["parameters"].size(); ++i)
-      if (a["parameters"][i] != b["parameters"][i])
-        return differs("parameter", a["parameters"][i].dump(), b["parameters"][i].dump());
+    for (size_t i = 0; i < a["parameters"].size(); ++i) {
+      const json& pa = a["parameters"][i];
+      const json& pb = b["parameters"][i];
+      for (const auto& [field, value] : pa.items())
+        if (!pb.contains(field) || pb[field] != value)
+          return differs("parameter '" + pa["name"].get<std::string>() + "': " + field, shown(value),
+                         shown(pb.value(field, json())));
+    }
   }
   return std::nullopt;
 }
@@ -591,9 +667,28 @@ PluginError staleManifest(const PluginManifest& m, const std::string& difference
 
 }  // namespace
 
-void verifyPlugin(const PluginManifest& manifest) {
+std::string verifyPlugin(const PluginManifest& manifest) {
   PluginManifest actual = describePluginFile(manifest.library);
-  if (auto difference = manifestDifference(manifest, actual)) throw staleManifest(manifest, *difference);
+  std::string note;
+  if (auto difference = manifestDifference(manifest, actual, &note)) throw staleManifest(manifest, *difference);
+  return note;
+}
+
+std::string didYouMeanPluginName(const std::string& name, const std::vector<std::string>& candidates) {
+  auto lower = [](std::string s) {
+    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+  };
+  const std::string wanted = lower(name);
+  std::vector<std::string> prefixed;
+  for (const auto& c : candidates) {
+    if (c == name) continue;
+    if (lower(c) == wanted) return "did you mean '" + c + "'? (names are case-sensitive)";
+    if (wanted.size() >= 3 && lower(c).compare(0, wanted.size(), wanted) == 0) prefixed.push_back(c);
+  }
+  const std::string typo = didYouMean(name, candidates);
+  if (!typo.empty()) return typo;
+  return prefixed.size() == 1 ? "did you mean '" + prefixed[0] + "'?" : std::string();
 }
 
 PluginManifest findPlugin(Category category, const std::string& name, const std::vector<fs::path>& searchPath) {
@@ -629,30 +724,11 @@ PluginManifest findPlugin(Category category, const std::string& name, const std:
 
 std::shared_ptr<Plugin> loadPlugin(Category category, const std::string& name) {
   PluginManifest m = findPlugin(category, name);
-  std::shared_ptr<Plugin> p = loadPluginFile(m.library);
   // The run configuration was checked against the manifest: it must still
-  // describe this library.
-  PluginManifest actual = m;
-  try {
-    PluginInfo info = p->info();
-    actual.name = info.name;
-    actual.category = info.category;
-    actual.version = info.version;
-    actual.capabilities = p->capabilities();
-    actual.parameters = p->parameters();
-  } catch (const std::exception& e) {
-    throw PluginError(name, "info(), capabilities() or parameters() threw " + describeException(e));
-  } catch (...) {
-    throw PluginError(name, "info(), capabilities() or parameters() threw an exception that is not a std::exception");
-  }
-  for (auto& spec : actual.parameters) {  // as describePluginFile stores defaults (an Int default of a Real as Real)
-    if (auto why = unusableParameterName(actual.category, spec.name))
-      throw PluginError::withMessage(
-          name, m.library.string() + ": plugin '" + name + "' declares parameter '" + spec.name + "', " + *why);
-    ParamValue v = spec.defaultValue;
-    if (!checkParam(spec, v)) spec.defaultValue = v;
-  }
-  if (auto difference = manifestDifference(m, actual)) throw staleManifest(m, *difference);
+  // describe this library (what --check's verifyPlugin compares too).
+  Described actual = describeLoaded(m.library);
+  if (auto difference = manifestDifference(m, actual.manifest)) throw staleManifest(m, *difference);
+  std::shared_ptr<Plugin> p = std::move(actual.instance);
   switch (category) {
     case Category::Solver: return guard(std::dynamic_pointer_cast<Solver>(p));
     case Category::Inference: return guard(std::dynamic_pointer_cast<InferenceBackend>(p));

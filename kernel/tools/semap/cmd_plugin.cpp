@@ -86,8 +86,8 @@ void printPlugin(std::ostream& out, const PluginManifest& m, const std::string& 
 /// says what the library declares; "ok (loaded)" or why not.
 std::string loadCheck(const PluginManifest& m) {
   try {
-    verifyPlugin(m);
-    return "ok (loaded)";
+    const std::string note = verifyPlugin(m);
+    return note.empty() ? "ok (loaded)" : "ok (loaded; note: " + note + ")";
   } catch (const std::exception& e) {
     return std::string("refused: ") + e.what();
   } catch (...) {

@@ -67,12 +67,19 @@ std::shared_ptr<Plugin> loadPluginFile(const std::filesystem::path& library);
 /// (capabilities, parameters); used by semap-manifest at build time.
 PluginManifest describePluginFile(const std::filesystem::path& library);
 
+/// "did you mean 'x'?" for a plugin name, or "": as didYouMean, and also a
+/// candidate equal to `name` but for case (`SARSOP`) and the one candidate
+/// `name` is a prefix of (`sampl`, at least 3 characters).
+std::string didYouMeanPluginName(const std::string& name, const std::vector<std::string>& candidates);
+
 /// Loads the library `manifest` lists and compares what it declares with the
-/// manifest: throws PluginError naming the file when the loader refuses it or
-/// when the manifest is stale (its name, version, ABI, build tags,
-/// capabilities or parameters differ from the library's). What
+/// manifest, as loadSolver() and the others do: throws PluginError naming the
+/// file when the loader refuses it or when the manifest is stale (its name,
+/// version, ABI, build tags, capabilities or parameters differ from the
+/// library's; the message names the field). Returns a note, or "": a kernel
+/// version that differs only in the patch number is allowed and noted. What
 /// `semap plugins --check` runs for each plugin.
-void verifyPlugin(const PluginManifest& manifest);
+std::string verifyPlugin(const PluginManifest& manifest);
 
 /// Finds the plugin `name` of `category` on the search path and loads it,
 /// wrapped so every call that throws comes back as PluginError naming it.
