@@ -53,6 +53,13 @@ foreach(dir ${test_areas})
   endif()
 endforeach()
 
+# tests/plugin runs the conformance program on fixture folders
+if(TARGET semap_test_plugin AND TARGET semap_test_conformance)
+  target_compile_definitions(semap_test_plugin PRIVATE
+    SEMAP_CONFORMANCE_PROGRAM="$<TARGET_FILE:semap_test_conformance>")
+  add_dependencies(semap_test_plugin semap_test_conformance)
+endif()
+
 foreach(area plugin experiments)
   if(TARGET semap_test_${area} AND TARGET semap_fixtures)
     add_dependencies(semap_test_${area} semap_fixtures)

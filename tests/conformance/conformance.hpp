@@ -8,10 +8,24 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <map>
+#include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "semap/plugin/loader.hpp"
+
+namespace semap {
+
+/// How gtest shows a test's plugin (`GetParam() = solver plugin 'sarsop'`),
+/// instead of a dump of the struct's bytes; ctest's test names carry it, so
+/// it is short (the folder is the one under test, printed by the inventory).
+inline void PrintTo(const PluginManifest& m, std::ostream* os) {
+  *os << toString(m.category) << " plugin '" << m.name << "'";
+}
+
+}  // namespace semap
 
 namespace semap::conformance {
 
@@ -27,11 +41,31 @@ inline std::filesystem::path pluginFolder() {
                        : std::filesystem::path(SEMAP_PLUGIN_DIR);
 }
 
-/// The manifests of `category` in the folder under test.
+/// What `semap plugins --check` says of the plugin in `m`: nullopt when it
+/// is accepted, else the refusal (the loader's, or a stale manifest). Each
+/// library is checked once per process.
+inline std::optional<std::string> refusalOf(const PluginManifest& m) {
+  static std::map<std::string, std::optional<std::string>> verdicts;
+  auto it = verdicts.find(m.library.string());
+  if (it != verdicts.end()) return it->second;
+  std::optional<std::string> verdict;
+  try {
+    verifyPlugin(m);
+  } catch (const std::exception& e) {
+    verdict = e.what();
+  }
+  verdicts[m.library.string()] = verdict;
+  return verdict;
+}
+
+/// The manifests of `category` in the folder under test that `semap plugins
+/// --check` accepts: a refused plugin fails ConformanceInventory.
+/// EveryPluginPassesSemapPluginsCheck once, with the refusal, rather than
+/// every test of its suite with the same exception.
 inline std::vector<PluginManifest> pluginsOf(Category category) {
   std::vector<PluginManifest> out;
   for (auto& m : discoverPlugins({pluginFolder()}))
-    if (m.category == category) out.push_back(std::move(m));
+    if (m.category == category && !refusalOf(m)) out.push_back(std::move(m));
   return out;
 }
 

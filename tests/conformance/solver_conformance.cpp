@@ -134,6 +134,17 @@ TEST(ConformanceInventory, TheFolderHoldsPluginsAndNoBrokenFiles) {
     std::cout << "checking " << toString(m.category) << " plugin '" << m.name << "' (" << m.library.string() << ")\n";
 }
 
+// What every semap command checks before it uses a plugin: the loader
+// accepts it and its manifest still describes the library (a hand-edited or
+// stale manifest, info() disagreeing with the descriptor). A plugin refused
+// here has none of its conformance tests run.
+TEST(ConformanceInventory, EveryPluginPassesSemapPluginsCheck) {
+  for (const auto& m : scanPluginFolders({pluginFolder()}).plugins)
+    if (auto refusal = refusalOf(m))
+      ADD_FAILURE() << "semap plugins --check refuses " << toString(m.category) << " plugin '" << m.name
+                    << "', so its conformance tests were not run: " << *refusal;
+}
+
 TEST(ConformanceInventory, SolverPlugins) {
   auto found = pluginsOf(Category::Solver);
   if (found.empty()) GTEST_SKIP() << "no solver plugins in " << pluginFolder().string() << ": nothing to check";

@@ -391,3 +391,28 @@ TEST(Cli, CheckAcceptsAManifestStaleOnlyInTheKernelPatchNumber) {
   EXPECT_THAT(r.out, HasSubstr("load check:   ok (loaded; note: the manifest says kernel version " + m.kernelVersion +
                                ", the library " + ours + ": only the patch number differs"));
 }
+
+#ifdef SEMAP_CONFORMANCE_PROGRAM
+TEST(Cli, ConformanceFailsAPluginThatSemapRefusesInOneNamedTest) {
+  semap::test::PluginFolder folder;
+  const std::string run = "SEMAP_CONFORMANCE_DIR='" + folder.dir.string() + "' '" SEMAP_CONFORMANCE_PROGRAM "' ";
+  CliRun good = shell(run + "--gtest_filter='ConformanceInventory.*' 2>&1");
+  EXPECT_EQ(good.rc, 0) << good.out;
+  // the parameterised tests are named by their plugin, not by a dump of its bytes
+  CliRun list = shell(run + "--gtest_list_tests 2>&1");
+  EXPECT_THAT(list.out, HasSubstr("GetParam() = solver plugin 'fixture'\n"));
+  EXPECT_THAT(list.out, Not(HasSubstr("-byte object")));
+  // a hand-edited manifest: every semap command refuses the plugin, so must the suite
+  const auto json = folder.dir / "libsemap-fixture.json";
+  semap::PluginManifest m = semap::readManifest(json);
+  m.parameters[2].min = -10.0;
+  semap::writeManifest(m, json);
+  CliRun stale = shell(run + "2>&1");
+  EXPECT_NE(stale.rc, 0) << stale.out;
+  EXPECT_THAT(stale.out, HasSubstr("[  FAILED  ] ConformanceInventory.EveryPluginPassesSemapPluginsCheck"));
+  EXPECT_THAT(stale.out, HasSubstr("semap plugins --check refuses solver plugin 'fixture', so its conformance tests "
+                                   "were not run: "));
+  EXPECT_THAT(stale.out, HasSubstr("parameter 'ratio': min -10 in the manifest, 0 in the library"));
+  EXPECT_THAT(stale.out, HasSubstr("1 FAILED TEST")) << "one failure, not one per test of the suite";
+}
+#endif
