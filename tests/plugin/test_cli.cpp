@@ -416,3 +416,21 @@ TEST(Cli, ConformanceFailsAPluginThatSemapRefusesInOneNamedTest) {
   EXPECT_THAT(stale.out, HasSubstr("1 FAILED TEST")) << "one failure, not one per test of the suite";
 }
 #endif
+
+TEST(Cli, APartitionersRefusalOfAnOverrideNamesTheOverride) {
+  const std::string world = SEMAP_SOURCE_DIR "/examples/apartment/static.world";
+  CliRun r = semapCli("--set partitioner.name=cluster --set partitioner.max_states=3 stats " + world, SEMAP_PLUGIN_DIR);
+  if (r.out.find("no partitioner plugin named 'cluster'") != std::string::npos) GTEST_SKIP() << "cluster not built";
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("--set partitioner.max_states=3: error: cluster: max_states = 3 is below")) << r.out;
+}
+
+TEST(Cli, AMisspeltPluginFlagGetsADidYouMean) {
+  CliRun r = semapCli("compile " SEMAP_SOURCE_DIR "/examples/apartment/static.world --inference sampl --out /tmp/x",
+                      SEMAP_PLUGIN_DIR);
+  if (r.out.find("sampling") == std::string::npos) GTEST_SKIP() << "the sampling backend is not built";
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("no inference plugin named 'sampl'"));
+  EXPECT_THAT(r.out, HasSubstr("did you mean 'sampling'?"));
+}
+

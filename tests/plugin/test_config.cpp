@@ -206,3 +206,40 @@ TEST(RunConfig, AZeroTimeoutIsRefusedNotNoLimit) {
   EXPECT_TRUE(std::isinf(RunConfig::fromOverrides({"solver.timeout=inf"}).termination().timeLimitSeconds));
   EXPECT_EQ(RunConfig::fromOverrides({"solver.timeout=0.5"}).termination().timeLimitSeconds, 0.5);
 }
+
+TEST(RunConfig, AMisspeltGeneralKeyIsReportedWithAnUnknownPluginName) {
+  // docs/run-config.md: every error at once; the general key's used to wait until the name was fixed
+  test::PluginFolder folder;
+  const std::string msg = refusal("[solver]\nname = \"fixtur\"\ntimout = 5\nanswer = 3\n");
+  EXPECT_THAT(msg, HasSubstr("run.toml:2:8: error: no solver plugin named 'fixtur'"));
+  EXPECT_THAT(msg, HasSubstr("run.toml:3:1: error: unknown key 'timout' in section [solver] (general keys: timeout, "
+                             "precision, max_iterations, memory"));
+  EXPECT_THAT(msg, HasSubstr("hint: did you mean 'timeout'?"));
+  EXPECT_THAT(msg, Not(HasSubstr("'answer'"))) << "a key that may be the plugin's own is not judged";
+  EXPECT_THAT(refusal("[solver]\nname = \"fixtur\"\n", {"solver.precison=1"}),
+              HasSubstr("--set solver.precison=1: error: unknown key 'precison' in section [solver]"));
+}
+
+TEST(RunConfig, AnUnquotedStringGetsAHint) {
+  const std::string msg = refusal("[solver]\nname = sarsop\n");
+  EXPECT_THAT(msg, HasSubstr("run.toml:2:"));
+  EXPECT_THAT(msg, HasSubstr("hint: quote strings: name = \"sarsop\""));
+  EXPECT_THAT(refusal("[run]\nout = runs/x  # where\n"), HasSubstr("hint: quote strings: out = \"runs/x\""));
+}
+
+TEST(RunConfig, APluginNameInAnotherCaseOrCutShortGetsADidYouMean) {
+  test::PluginFolder folder;
+  EXPECT_THAT(refusal("", {"solver.name=FIXTURE"}),
+              HasSubstr("hint: did you mean 'fixture'? (names are case-sensitive)"));
+  EXPECT_THAT(refusal("", {"solver.name=fixt"}), HasSubstr("hint: did you mean 'fixture'?"));
+  EXPECT_THAT(refusal("", {"solver.name=fix"}), HasSubstr("hint: did you mean 'fixture'?"));
+  EXPECT_THAT(refusal("", {"solver.name=fi"}), Not(HasSubstr("did you mean"))) << "too short to mean anything";
+}
+
+TEST(RunConfig, RecordsWhereEachPluginValueWasSet) {
+  test::PluginFolder folder;
+  RunConfig c = parseRunConfig("[solver]\nname = \"fixture\"\nanswer = 7\n", "run.toml", {"solver.ratio=0.25"});
+  EXPECT_EQ(c.solver.valueLocations.at("answer").str(), "run.toml:3:1");
+  EXPECT_EQ(c.solver.valueLocations.at("ratio").str(), "--set solver.ratio=0.25");
+  EXPECT_EQ(c.solver.valueLocations.count("timeout"), 0u) << "a general key is no plugin value";
+}

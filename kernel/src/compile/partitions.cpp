@@ -1,5 +1,6 @@
 // Choosing the partitions of a world and sizing their models.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "semap/compile/compiler.hpp"
@@ -69,10 +70,37 @@ std::vector<world::Partition> makePartitions(const world::WorldModel& world, con
   return parts;
 }
 
+namespace {
+
+/// Where the configuration set what `message` (a partitioner's refusal) is
+/// about: the first of its values whose key the message names, else where
+/// the partitioner was named.
+std::string placeOf(const PluginSelection& configured, const std::string& message) {
+  auto isWordChar = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  for (const auto& [key, location] : configured.valueLocations)
+    for (size_t at = message.find(key); at != std::string::npos; at = message.find(key, at + 1)) {
+      const size_t end = at + key.size();
+      if ((at == 0 || !isWordChar(message[at - 1])) && (end == message.size() || !isWordChar(message[end])))
+        return location.str();
+    }
+  return configured.location.str();
+}
+
+}  // namespace
+
 std::vector<world::Partition> makePartitions(const world::WorldModel& world, const PluginSelection& configured) {
   const bool named = !configured.location.file.empty();
-  std::vector<world::Partition> parts =
-      named ? makePartitions(world, configured.name, configured.values) : makePartitions(world);
+  std::vector<world::Partition> parts;
+  if (named) {
+    // a refusal of the configuration's values names the --set or file line that gave them
+    try {
+      parts = makePartitions(world, configured.name, configured.values);
+    } catch (const InputError& e) {
+      throw InputError(placeOf(configured, e.what()) + ": error: " + e.what());
+    }
+  } else {
+    parts = makePartitions(world);
+  }
   // The compiler builds one POMDP per partition, observing the objects that may
   // be there; `semap check` refuses a world whose own partitions leave one
   // empty, and this holds a partitioner's (the run configuration's, or one the

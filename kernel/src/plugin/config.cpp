@@ -99,6 +99,25 @@ std::vector<std::pair<const toml::key*, const toml::node*>> inFileOrder(const to
   return out;
 }
 
+/// A hint for toml++'s "could not determine value type", which is what an
+/// unquoted string gives (`name = sarsop`): the line with the value quoted.
+std::string syntaxHint(const toml::parse_error& e, const std::string& text) {
+  if (std::string(e.description()).find("could not determine value type") == std::string::npos) return "";
+  std::istringstream lines(text);
+  std::string line;
+  for (size_t n = 0; n < e.source().begin.line && std::getline(lines, line);) ++n;
+  auto trim = [](std::string s) {
+    const size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t\r");
+    return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+  };
+  const size_t eq = line.find('=');
+  std::string key = eq == std::string::npos ? "" : trim(line.substr(0, eq));
+  std::string value = eq == std::string::npos ? "" : trim(line.substr(eq + 1));
+  if (const size_t hash = value.find('#'); hash != std::string::npos) value = trim(value.substr(0, hash));
+  if (key.empty() || value.empty()) return "quote strings: name = \"sarsop\"";
+  return "quote strings: " + key + " = \"" + value + "\"";
+}
+
 class Builder {
  public:
   Builder() = default;
@@ -113,7 +132,7 @@ class Builder {
     try {
       root = toml::parse(text, name);
     } catch (const toml::parse_error& e) {
-      sink.error(locationOf(e.source(), name), std::string(e.description()));
+      sink.error(locationOf(e.source(), name), std::string(e.description()), syntaxHint(e, text));
       return;
     }
     for (const auto& [keyPtr, nodePtr] : inFileOrder(root)) {
@@ -256,7 +275,13 @@ class Builder {
         continue;  // given in the file for the plugin the command's flag replaced
       if (!spec && categoryOfSection(e.section)) {
         auto c = chosen.find(e.section);
-        if (c == chosen.end() || c->second == nullptr) continue;  // the plugin itself was already an error
+        if (c == chosen.end() || c->second == nullptr) {
+          // The plugin's name was an error, so its own parameters cannot be
+          // checked; a misspelt general key can, and is reported with it (every
+          // error at once), unless some plugin of the category declares it.
+          if (generalKeys && c != chosen.end()) reportMisspeltGeneralKey(e, i, *generalKeys);
+          continue;
+        }
         m = c->second;
         auto it = std::find_if(m->parameters.begin(), m->parameters.end(), [&](const ParamSpec& s) { return s.name == e.key; });
         if (it != m->parameters.end()) {
@@ -313,6 +338,8 @@ class Builder {
                    spec->help.empty() ? std::string() : spec->name + ": " + spec->help);
         continue;
       }
+      if (target != &cfg.solve && target != &cfg.run)
+        selection(cfg, e.section).valueLocations[spec->name] = e.fromOverride ? e.location : keyLoc;
       target->set(spec->name, std::move(value));
     }
     sink.throwIfErrors();
@@ -323,6 +350,26 @@ class Builder {
   std::optional<std::vector<PluginManifest>> manifests_;  ///< read when a plugin section is first checked
   std::map<size_t, SourceLocation> keyLocations_;
   std::vector<std::string> dropFileValues_;  ///< sections whose plugin a command's flag replaced
+
+  /// An `e.key` close to one of `generalKeys` that no plugin of its
+  /// section's category declares: an unknown key, with "did you mean".
+  void reportMisspeltGeneralKey(const Entry& e, size_t index, const std::vector<ParamSpec>& generalKeys) {
+    std::vector<std::string> names;
+    for (const auto& k : generalKeys) names.push_back(k.name);
+    const std::string hint = didYouMean(e.key, names);
+    if (hint.empty()) return;
+    const Category category = *categoryOfSection(e.section);
+    for (const auto& m : manifests())
+      if (m.category == category &&
+          std::any_of(m.parameters.begin(), m.parameters.end(), [&](const ParamSpec& p) { return p.name == e.key; }))
+        return;
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    sink.error(keyLocations_.count(index) ? keyLocations_[index] : e.location,
+               "unknown key '" + e.key + "' in section [" + e.section + "] (general keys: " + known +
+                   "; the plugin's own are not known while its name is not)",
+               hint);
+  }
 
   const std::vector<PluginManifest>& manifests() {
     if (!manifests_) manifests_ = discoverPlugins();

@@ -707,7 +707,7 @@ PluginManifest findPlugin(Category category, const std::string& name, const std:
   std::string dirs;
   for (const auto& d : searchPath) dirs += (dirs.empty() ? "" : ":") + d.string();
   std::string msg = "no " + toString(category) + " plugin named '" + name + "'";
-  std::string hint = didYouMean(name, sameCategory);
+  std::string hint = didYouMeanPluginName(name, sameCategory);
   if (!hint.empty()) msg += "; " + hint;
   if (sameCategory.empty()) {
     msg += " (no " + toString(category) + " plugins found";

@@ -4,6 +4,7 @@
 /// docs/run-config.md) plus `--set section.key=value` overrides; every
 /// problem is reported with file:line:col and, for names, "did you mean".
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@ struct PluginSelection {
   std::string name;          ///< plugin name, e.g. "sarsop"
   ParamSet values;           ///< the values given (checked against the plugin's manifest); defaults not filled in
   SourceLocation location;   ///< where `name` was set (file:line:col), or empty for the default
+  std::map<std::string, SourceLocation> valueLocations;  ///< where each of `values` was set (file:line:col, --set ...)
 };
 
 /// Plugins chosen by a command's own flag (--solver, --backend, --inference,
@@ -44,9 +46,9 @@ const std::vector<ParamSpec>& runKeys();
 
 /// A complete, checked run configuration.
 struct RunConfig {
-  PluginSelection solver{"sarsop", {}, {}};
-  PluginSelection inference{"exact", {}, {}};
-  PluginSelection partitioner{"rooms", {}, {}};
+  PluginSelection solver{"sarsop", {}, {}, {}};
+  PluginSelection inference{"exact", {}, {}, {}};
+  PluginSelection partitioner{"rooms", {}, {}, {}};
   ParamSet solve{solveKeys()};  ///< [solver] timeout, precision, max_iterations (defaults filled in)
   ParamSet run{runKeys()};      ///< [run] keys (defaults filled in)
   std::string source;           ///< the file it was read from ("" = defaults and overrides only)
