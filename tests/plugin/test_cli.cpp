@@ -434,3 +434,16 @@ TEST(Cli, AMisspeltPluginFlagGetsADidYouMean) {
   EXPECT_THAT(r.out, HasSubstr("did you mean 'sampling'?"));
 }
 
+TEST(Cli, ANameOnlyALibraryWithoutManifestHasIsUnknownAndSaysWhy) {
+  // exit-codes.md: an unknown plugin name is bad input (1); the reason used to be only in a warning line
+  semap::test::PluginFolder folder;
+  std::filesystem::copy_file(semap::test::fixture("good"), folder.dir / "libsemap-stray.so");
+  const std::filesystem::path model = folder.dir / "two.pomdp";
+  std::ofstream(model) << "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\n"
+                          "T: 0\nidentity\nO: 0\nuniform\nR: 0 : * : * : * 1\n";
+  CliRun r = semapCli("solve '" + model.string() + "' --solver stray", folder.dir.string());
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("--solver stray: error: no solver plugin named 'stray' (available: fixture"));
+  EXPECT_THAT(r.out, HasSubstr("); " + (folder.dir / "libsemap-stray.so").string() +
+                               ": no manifest libsemap-stray.json beside it"));
+}

@@ -411,9 +411,12 @@ class Builder {
     std::string known;
     for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
     msg += names.empty() ? " (no " + section + " plugins found; set SEMAP_PLUGIN_PATH?)" : " (available: " + known + ")";
+    // a library of that name that was skipped (no manifest, ...): say which and why, as findPlugin does
+    for (const auto& problem : scanPluginFolders(pluginSearchPath()).problems)
+      if (problem.file.stem() == "libsemap-" + sel.name) msg += "; " + problem.message;
     SourceLocation where = loc;
     if (where.file.empty()) where.file = "[" + section + "]";
-    sink.error(where, msg, didYouMean(sel.name, names));
+    sink.error(where, msg, didYouMeanPluginName(sel.name, names));
     return nullptr;
   }
 };
