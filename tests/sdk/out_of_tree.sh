@@ -21,9 +21,16 @@ config=$(find "$prefix" -name semapConfig.cmake | head -1)
 ls "$prefix"/lib*/libsemap.so* >/dev/null || { echo "libsemap not installed"; exit 1; }
 
 echo "== configure and build $example out of tree"
+# no CMAKE_BUILD_TYPE, as the guide's commands: the package config makes it Release
 "$cmake" -S "$example" -B "$work/build" -G "$generator" -DCMAKE_MAKE_PROGRAM="$make" \
-  -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release >"$work/configure.log" ||
+  -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_PREFIX_PATH="$prefix" >"$work/configure.log" ||
   { cat "$work/configure.log"; exit 1; }
+if [ "$generator" != "Ninja Multi-Config" ] && [[ "$generator" != Visual* ]] && [ "$generator" != Xcode ]; then
+  grep -q "semap: no CMAKE_BUILD_TYPE given; building the plugins as Release" "$work/configure.log" ||
+    { cat "$work/configure.log"; echo "no message about the default build type"; exit 1; }
+  grep -q "^CMAKE_BUILD_TYPE:STRING=Release$" "$work/build/CMakeCache.txt" ||
+    { grep CMAKE_BUILD_TYPE "$work/build/CMakeCache.txt"; echo "the plugins are not built as Release"; exit 1; }
+fi
 "$cmake" --build "$work/build" >"$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
 for name in blind enumerate per-placement; do
   plugin=$work/build/plugins/libsemap-$name.so
