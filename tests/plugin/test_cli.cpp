@@ -24,8 +24,14 @@ struct CliRun {
   std::string out;  // stdout and stderr together
 };
 
+/// Runs the shell command `cmd` (stderr joined to stdout).
+CliRun shell(const std::string& cmd);
+
 CliRun semapCli(const std::string& args, const std::string& pluginPath) {
-  std::string cmd = "SEMAP_PLUGIN_PATH='" + pluginPath + "' '" SEMAP_CLI "' " + args + " 2>&1";
+  return shell("SEMAP_PLUGIN_PATH='" + pluginPath + "' '" SEMAP_CLI "' " + args + " 2>&1");
+}
+
+CliRun shell(const std::string& cmd) {
   CliRun r;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (!pipe) return r;
@@ -370,4 +376,74 @@ TEST(Cli, ALibraryWithoutManifestIsWarnedAboutOncePerCommand) {
   size_t count = 0;
   for (size_t at = r.out.find("no manifest"); at != std::string::npos; at = r.out.find("no manifest", at + 1)) ++count;
   EXPECT_EQ(count, 1u) << r.out;
+}
+
+TEST(Cli, CheckAcceptsAManifestStaleOnlyInTheKernelPatchNumber) {
+  // abi-policy.md allows a patch difference; --check said "refused" while every command loaded it
+  semap::test::PluginFolder folder;
+  const auto json = folder.dir / "libsemap-fixture.json";
+  semap::PluginManifest m = semap::readManifest(json);
+  const std::string ours = m.kernelVersion;
+  m.kernelVersion = ours.substr(0, ours.rfind('.')) + ".99";
+  semap::writeManifest(m, json);
+  CliRun r = semapCli("plugins --category solver --check", folder.dir.string());
+  EXPECT_EQ(r.rc, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("load check:   ok (loaded; note: the manifest says kernel version " + m.kernelVersion +
+                               ", the library " + ours + ": only the patch number differs"));
+}
+
+#ifdef SEMAP_CONFORMANCE_PROGRAM
+TEST(Cli, ConformanceFailsAPluginThatSemapRefusesInOneNamedTest) {
+  semap::test::PluginFolder folder;
+  const std::string run = "SEMAP_CONFORMANCE_DIR='" + folder.dir.string() + "' '" SEMAP_CONFORMANCE_PROGRAM "' ";
+  CliRun good = shell(run + "--gtest_filter='ConformanceInventory.*' 2>&1");
+  EXPECT_EQ(good.rc, 0) << good.out;
+  // the parameterised tests are named by their plugin, not by a dump of its bytes
+  CliRun list = shell(run + "--gtest_list_tests 2>&1");
+  EXPECT_THAT(list.out, HasSubstr("GetParam() = solver plugin 'fixture'\n"));
+  EXPECT_THAT(list.out, Not(HasSubstr("-byte object")));
+  // a hand-edited manifest: every semap command refuses the plugin, so must the suite
+  const auto json = folder.dir / "libsemap-fixture.json";
+  semap::PluginManifest m = semap::readManifest(json);
+  m.parameters[2].min = -10.0;
+  semap::writeManifest(m, json);
+  CliRun stale = shell(run + "2>&1");
+  EXPECT_NE(stale.rc, 0) << stale.out;
+  EXPECT_THAT(stale.out, HasSubstr("[  FAILED  ] ConformanceInventory.EveryPluginPassesSemapPluginsCheck"));
+  EXPECT_THAT(stale.out, HasSubstr("semap plugins --check refuses solver plugin 'fixture', so its conformance tests "
+                                   "were not run: "));
+  EXPECT_THAT(stale.out, HasSubstr("parameter 'ratio': min -10 in the manifest, 0 in the library"));
+  EXPECT_THAT(stale.out, HasSubstr("1 FAILED TEST")) << "one failure, not one per test of the suite";
+}
+#endif
+
+TEST(Cli, APartitionersRefusalOfAnOverrideNamesTheOverride) {
+  const std::string world = SEMAP_SOURCE_DIR "/examples/apartment/static.world";
+  CliRun r = semapCli("--set partitioner.name=cluster --set partitioner.max_states=3 stats " + world, SEMAP_PLUGIN_DIR);
+  if (r.out.find("no partitioner plugin named 'cluster'") != std::string::npos) GTEST_SKIP() << "cluster not built";
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("--set partitioner.max_states=3: error: cluster: max_states = 3 is below")) << r.out;
+}
+
+TEST(Cli, AMisspeltPluginFlagGetsADidYouMean) {
+  CliRun r = semapCli("compile " SEMAP_SOURCE_DIR "/examples/apartment/static.world --inference sampl --out /tmp/x",
+                      SEMAP_PLUGIN_DIR);
+  if (r.out.find("sampling") == std::string::npos) GTEST_SKIP() << "the sampling backend is not built";
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("no inference plugin named 'sampl'"));
+  EXPECT_THAT(r.out, HasSubstr("did you mean 'sampling'?"));
+}
+
+TEST(Cli, ANameOnlyALibraryWithoutManifestHasIsUnknownAndSaysWhy) {
+  // exit-codes.md: an unknown plugin name is bad input (1); the reason used to be only in a warning line
+  semap::test::PluginFolder folder;
+  std::filesystem::copy_file(semap::test::fixture("good"), folder.dir / "libsemap-stray.so");
+  const std::filesystem::path model = folder.dir / "two.pomdp";
+  std::ofstream(model) << "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\n"
+                          "T: 0\nidentity\nO: 0\nuniform\nR: 0 : * : * : * 1\n";
+  CliRun r = semapCli("solve '" + model.string() + "' --solver stray", folder.dir.string());
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("--solver stray: error: no solver plugin named 'stray' (available: fixture"));
+  EXPECT_THAT(r.out, HasSubstr("); " + (folder.dir / "libsemap-stray.so").string() +
+                               ": no manifest libsemap-stray.json beside it"));
 }
