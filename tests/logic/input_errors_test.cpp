@@ -2,6 +2,10 @@
 // evidence against what the program makes certain.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "corpus_util.hpp"
 
@@ -43,6 +47,27 @@ TEST(InputErrors, EvidenceAgainstADeterministicAtomNamesItAndItsClause) {
             "certainly true (InconsistentEvidenceError)");
   // consistent deterministic evidence is fine
   EXPECT_EQ(error("0.3::a.\nb.\nevidence(b,true).\nquery(a)."), "none");
+}
+
+// An error found while grounding is rendered as every other diagnostic: with
+// the clause's source line and a caret when its file can be read.
+TEST(InputErrors, AGroundingErrorQuotesItsClauseFromTheFile) {
+  const auto path = std::filesystem::temp_directory_path() / ("semap_ground_" + std::to_string(::getpid()) + ".pl");
+  std::ofstream(path) << "p(2).\n  P::risky :- p(P).\nquery(risky).\n";
+  Program p;
+  DiagnosticSink sink;
+  ASSERT_TRUE(p.loadFile(path.string(), sink)) << sink.renderToString();
+  std::string e = "none";
+  try {
+    p.ground();
+  } catch (const LogicError& error) {
+    e = error.what();
+    EXPECT_EQ(error.kind(), "InvalidValue");
+  }
+  std::filesystem::remove(path);
+  EXPECT_NE(e.find(":2:3: error: the probability 2.0 is not in [0, 1] (InvalidValue)\n    P::risky :- p(P).\n    ^"),
+            std::string::npos)
+      << e;
 }
 
 TEST(InputErrors, AConsultOfANameTheSystemRefusesIsAnErrorAtTheDirective) {

@@ -229,9 +229,19 @@ TermId Grounder::groundTerm(uint32_t h) {
 std::string Grounder::show(uint32_t h) { return st_.str(toTerm(h)); }
 
 void Grounder::fail(const std::string& kind, const std::string& message) const {
-  std::string text;
-  if (where_ && where_->line > 0) text = where_->str() + ": ";
-  text += "error: " + message + " (" + kind + ")";
+  if (!where_ || where_->line <= 0) throw LogicError(kind, "error: " + message + " (" + kind + ")");
+  // rendered as every other diagnostic, with the clause's line and a caret
+  // when its file can be read (a world file's knowledge block stands at the
+  // same lines in the program compiled from it)
+  DiagnosticSink sink;
+  try {
+    sink.addSource(SourceBuffer::fromFile(where_->file));
+  } catch (const Error&) {
+    // no file behind the name (a program given as text): the location alone
+  }
+  sink.error(*where_, message + " (" + kind + ")");
+  std::string text = sink.renderToString();
+  while (!text.empty() && text.back() == '\n') text.pop_back();
   throw LogicError(kind, text);
 }
 
