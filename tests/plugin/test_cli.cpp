@@ -280,6 +280,16 @@ TEST(Cli, AKernelErrorInsideAPluginNamesThePlugin) {
       semapCli("--set solver.fail=model solve '" + model.string() + "' --solver fixture", folder.dir.string());
   EXPECT_EQ(model1.rc, 1) << model1.out;
   EXPECT_THAT(model1.out, HasSubstr("semap: error: plugin 'fixture': observation has probability zero"));
+  // in a run, the error says which partition's solve failed
+  const std::string path = folder.dir.string() + ":" + SEMAP_PLUGIN_DIR;
+  CliRun run = semapCli("--config '" + std::string(SEMAP_SOURCE_DIR) +
+                            "/examples/apartment/quick.toml' --set solver.name=fixture --set solver.fail=misuse run '" +
+                            SEMAP_SOURCE_DIR + "/examples/apartment/static.world' --no-plots --quiet --out '" +
+                            (folder.dir / "run").string() + "'",
+                        path);
+  EXPECT_EQ(run.rc, 3) << run.out;
+  EXPECT_THAT(run.out, HasSubstr("semap: error: while solving partition '"));
+  EXPECT_THAT(run.out, HasSubstr("': plugin 'fixture': solve() threw semap::Error: policy: alpha vector 0"));
 }
 
 TEST(Cli, SolveGivesASolverWithoutInformationRewardsTheFlattenedRoom) {

@@ -312,7 +312,20 @@ PreparedWorld prepareWorld(const std::string& worldPath, const ExperimentOptions
     if (info.cached) return;
     auto solver = options.config.makeSolver();
     const pomdp::Model& model = p.compiled.model;
-    SolveResult result = solver->solve(model, model.initialBelief, limits, solverSeeds.seedFor(parts[n].name));
+    SolveResult result;
+    // the solver's errors name the plugin; the partition is ours to add
+    const std::string where = "while solving partition '" + parts[n].name + "': ";
+    try {
+      result = solver->solve(model, model.initialBelief, limits, solverSeeds.seedFor(parts[n].name));
+    } catch (const PluginError& e) {
+      throw PluginError::withMessage(e.plugin(), where + e.what());
+    } catch (const PrecisionError& e) {
+      throw PrecisionError(where + e.what());
+    } catch (const ModelError& e) {
+      throw ModelError(where + e.what());
+    } catch (const InputError& e) {
+      throw InputError(where + e.what());
+    }
     if (result.status == pomdp::SolveStatus::Failed || result.policy.empty())
       throw PluginError(options.config.solver.name,
                         "could not solve partition '" + parts[n].name + "': " + result.message);
