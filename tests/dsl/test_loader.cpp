@@ -410,6 +410,23 @@ TEST(DslLanguage, ATasksThresholdAndCommitRewardAreWarnedOfAsWithoutEffect) {
       << text;
 }
 
+// A placement far from the rest of its room (a mistyped coordinate) is warned of.
+TEST(DslLanguage, APlacementFarFromTheRestOfItsRoomIsWarnedOf) {
+  const std::string rooms =
+      "world flat\nsensor { reference volume 0.1 l }\nobject mug kind mug volume 0.3 l\n"
+      "room kitchen { placement fridge at (1, 0.5)  placement sink at (3, 0.5)  placement oven at ";
+  DiagnosticSink typo;
+  loadWorldFromString(rooms + "(25, 0.5) }\n", "typo.world", typo);
+  ASSERT_FALSE(typo.hasErrors()) << typo.renderToString();
+  EXPECT_NE(typo.renderToString().find("placement 'oven' is 22 m from the nearest other placement of room "
+                                       "'kitchen' ('sink')"),
+            std::string::npos)
+      << typo.renderToString();
+  DiagnosticSink fine;
+  loadWorldFromString(rooms + "(2.5, 0.5) }\n", "fine.world", fine);
+  EXPECT_TRUE(fine.diagnostics().empty()) << fine.renderToString();
+}
+
 TEST(DslLineEnds, LoneCarriageReturnsEndLines) {
   // old Mac text: every line ends with a CR alone
   const std::string text =

@@ -267,6 +267,38 @@ class Checker {
     if (w_.placements.empty() && !in_.syntaxErrors)
       error({in_.main->path, 0, 0, 1}, "the world has no placements",
             "declare furniture inside a room: room kitchen { placement kitchen_table at (1, 2) }");
+    farPlacements();
+  }
+
+  /// Rooms have no extent in the language, so a mistyped coordinate
+  /// (`(25, 0.5)` for `(2.5, 0.5)`) cannot be refused; a placement much
+  /// farther from the rest of its room than the rest's own span, and more
+  /// than 15 m, is warned of.
+  void farPlacements() {
+    using world::distance;
+    for (size_t i = 0; i < w_.placements.size(); ++i) {
+      const auto& p = w_.placements[i];
+      if (p.room < 0) continue;
+      double nearest = std::numeric_limits<double>::infinity(), span = 0;
+      std::string nearestName;
+      for (size_t j = 0; j < w_.placements.size(); ++j) {
+        const auto& q = w_.placements[j];
+        if (j == i || q.room != p.room) continue;
+        if (distance(p.position, q.position) < nearest) {
+          nearest = distance(p.position, q.position);
+          nearestName = q.name;
+        }
+        for (size_t k = j + 1; k < w_.placements.size(); ++k)
+          if (k != i && w_.placements[k].room == p.room)
+            span = std::max(span, distance(q.position, w_.placements[k].position));
+      }
+      if (!std::isfinite(nearest) || nearest <= std::max(3 * span, 15.0)) continue;
+      sink_.warning(p.location,
+                    "placement '" + p.name + "' is " + fmtNumber(std::round(nearest * 10) / 10) +
+                        " m from the nearest other placement of room '" + w_.rooms[p.room].name + "' ('" + nearestName +
+                        "')",
+                    "check its coordinates: positions are in metres (250 cm, 2.5 m and 2.5 all mean 2.5 m)");
+    }
   }
 
   void connections() {
