@@ -171,4 +171,41 @@ TEST(Online, BadAnswersAreRefusedWithTheirLine) {
   EXPECT_NE(m.find("battery low"), std::string::npos) << m;
   m = attempt({ok, ok, ok});
   EXPECT_EQ(m.rfind("closed: robot.jsonl: closed before answering", 0), 0u) << m;
+  // an "error" that is null or "" is no error: the run goes on to the end of the answers
+  m = attempt({R"({"ok": true, "seen": {"cup": false, "book": false}, "error": null})",
+               R"({"ok": true, "seen": {"cup": false, "book": false}, "error": ""})"});
+  EXPECT_EQ(m.rfind("closed: robot.jsonl: closed before answering", 0), 0u) << m;
+  // an answer that echoes an id must echo its request's
+  m = attempt({R"({"ok": true, "seen": {"cup": false, "book": false}, "id": 1})",
+               R"({"ok": true, "seen": {"cup": false, "book": false}, "id": 7})"});
+  EXPECT_EQ(m.rfind("input: robot.jsonl:2: the answer's id 7 is not the id of the ", 0), 0u) << m;
+  EXPECT_NE(m.find("(2)"), std::string::npos) << m;
+  // a huge answer is quoted in part, not whole
+  m = attempt({"{\"yes\": \"" + std::string(1 << 20, 'x') + "\"}"});
+  EXPECT_NE(m.find("... (1048587 bytes)"), std::string::npos) << m.substr(0, 400);
+  EXPECT_LT(m.size(), 1000u);
+}
+
+TEST(Online, EveryRequestCarriesItsOwnId) {
+  auto& r = shared();
+  std::stringstream requests;
+  int answered = 0;
+  Bridge bridge(requests, [&](const json&) -> std::optional<std::string> {
+    if (answered++ == 6) return std::nullopt;
+    return R"({"ok": true, "seen": {"cup": false, "book": false}})";
+  });
+  std::istream answers(&bridge);
+  coordinate::StreamEnvironment robot(r.world, answers, requests);
+  coordinate::Coordinator loop(r.world, r.parts, robot, settings(), mock::programPosterior(r.world));
+  EXPECT_THROW(loop.run(), coordinate::StreamClosed);
+  int64_t expected = 1;
+  for (const auto& request : bridge.seen) {
+    const std::string type = request.at("type");
+    if (type == "hello" || type == "belief" || type == "done") {
+      EXPECT_FALSE(request.contains("id")) << request.dump();
+      continue;
+    }
+    EXPECT_EQ(request.at("id").get<int64_t>(), expected++) << request.dump();
+  }
+  EXPECT_GE(expected, 6);
 }

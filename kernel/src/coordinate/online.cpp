@@ -33,7 +33,23 @@ void StreamEnvironment::tell(const nlohmann::json& message) {
   if (!out_) throw StreamClosed("the robot's side stopped reading the requests");
 }
 
-StreamEnvironment::Answer StreamEnvironment::ask(const nlohmann::json& request, const char* field) {
+namespace {
+
+/// At most 200 characters of an answer for a message: a 10 MB answer echoed
+/// whole filled the robot's stderr pipe.
+std::string excerpt(const std::string& text) {
+  constexpr size_t kShown = 200;
+  if (text.size() <= kShown) return text;
+  return text.substr(0, kShown) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
+}  // namespace
+
+StreamEnvironment::Answer StreamEnvironment::ask(const nlohmann::json& question, const char* field) {
+  // every request carries an id; an answer may echo it, and then must match
+  nlohmann::json request = question;
+  const int64_t id = ++requests_;
+  request["id"] = id;
   tell(request);
   const std::string type = request.at("type").get<std::string>();
   std::string text;
@@ -48,27 +64,34 @@ StreamEnvironment::Answer StreamEnvironment::ask(const nlohmann::json& request, 
   try {
     a.json = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
-    throw InputError(a.where + "not JSON (" + e.what() + "), answering " + request.dump());
+    throw InputError(a.where + "not JSON (" + excerpt(e.what()) + "), answering " + request.dump());
   }
-  if (a.json.is_object() && a.json.contains("error"))
-    throw Error(a.where + "the robot reports an error answering the " + type + " at step " + std::to_string(step_) +
-                ": " + a.json.at("error").dump());
+  // an "error" that is null or "" is no error (ROS-style answers carry the field always)
+  if (a.json.is_object() && a.json.contains("error") && !a.json.at("error").is_null() &&
+      a.json.at("error") != nlohmann::json(""))
+    throw Error(a.where + "the robot reports an error answering the " + type + " " + std::to_string(id) + " at step " +
+                std::to_string(step_) + ": " + excerpt(a.json.at("error").dump()));
+  if (a.json.is_object() && a.json.contains("id") && a.json.at("id") != nlohmann::json(id))
+    throw InputError(a.where + "the answer's id " + excerpt(a.json.at("id").dump()) + " is not the id of the " + type +
+                     " it answers (" + std::to_string(id) + ")");
   if (!a.json.is_object() || !a.json.contains(field))
-    throw InputError(a.where + "the answer to a " + type + " needs \"" + field + "\", got " + text);
+    throw InputError(a.where + "the answer to a " + type + " needs \"" + field + "\", got " + excerpt(text));
   return a;
 }
 
-bool StreamEnvironment::askOk(const nlohmann::json& request) {
+bool StreamEnvironment::askOk(const nlohmann::json& request, std::string* where) {
   const Answer a = ask(request, "ok");
   if (!a.json.at("ok").is_boolean())
-    throw InputError(a.where + "\"ok\" must be true or false, got " + a.json.at("ok").dump());
+    throw InputError(a.where + "\"ok\" must be true or false, got " + excerpt(a.json.at("ok").dump()));
+  if (where) *where = a.where;
   return a.json.at("ok").get<bool>();
 }
 
 void StreamEnvironment::moveRobot(int placement) {
   const std::string to = world_.placements.at(static_cast<size_t>(placement)).name;
-  if (!askOk({{"type", "move"}, {"step", step_}, {"to", to}}))
-    throw Error("the robot could not reach '" + to + "' at step " + std::to_string(step_) +
+  std::string where;
+  if (!askOk({{"type", "move"}, {"step", step_}, {"to", to}}, &where))
+    throw Error(where + "the robot could not reach '" + to + "' at step " + std::to_string(step_) +
                 " (the models' navigation is deterministic: a move must succeed)");
   robot_ = placement;
 }
@@ -86,8 +109,8 @@ std::vector<bool> StreamEnvironment::look(const std::vector<int>& objects) {
   // answers for objects not asked for are ignored (a bridge may report all it sees); unknown names are typos
   for (auto it = seen.begin(); it != seen.end(); ++it)
     if (world_.findObject(it.key()) < 0)
-      throw InputError(a.where + "\"seen\" names '" + it.key() + "', which is no object of world '" + world_.name +
-                       "'");
+      throw InputError(a.where + "\"seen\" names '" + excerpt(it.key()) + "', which is no object of world '" +
+                       world_.name + "'");
   std::vector<bool> out;
   for (const auto& n : names) {
     if (!seen.contains(n) || !seen.at(n).is_boolean())

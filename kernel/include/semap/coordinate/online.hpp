@@ -48,13 +48,15 @@ class StreamEnvironment : public Environment {
   };
   /// Writes `request`, reads the next non-blank line: JSON with `field`.
   Answer ask(const nlohmann::json& request, const char* field);
-  bool askOk(const nlohmann::json& request);
+  /// As ask(field "ok"): the answer's boolean, and where it was read.
+  bool askOk(const nlohmann::json& request, std::string* where = nullptr);
 
   const world::WorldModel& world_;
   std::istream& in_;
   std::ostream& out_;
   std::string inName_;
   int line_ = 0;
+  int64_t requests_ = 0;  ///< ids given to the requests so far
   int step_ = 0;
   int robot_ = 0;
   int held_ = -1;
