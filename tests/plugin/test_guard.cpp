@@ -8,30 +8,12 @@
 
 #include "semap/core/error.hpp"
 #include "semap/plugin/loader.hpp"
+#include "two_state_model.hpp"
 
 using namespace semap;
 using ::testing::HasSubstr;
 
 namespace {
-
-/// Two states, one action, reward 1: any vector is the solver's choice.
-pomdp::Model twoStates() {
-  pomdp::Model m;
-  m.stateNames = {"a", "b"};
-  m.actionNames = {"stay"};
-  m.observationNames = {"o"};
-  pomdp::SparseMatrix t(2, 2), o(2, 1);
-  t.insert(0, 0) = 1;
-  t.insert(1, 1) = 1;
-  o.insert(0, 0) = 1;
-  o.insert(1, 0) = 1;
-  m.transition = {t};
-  m.observation = {o};
-  m.reward = Eigen::MatrixXd::Constant(2, 1, 1.0);
-  m.discount = 0.5;
-  m.initialBelief = pomdp::Vector::Constant(2, 0.5);
-  return m;
-}
 
 /// Returns the one vector (2, 4) (worth 3 at b0 = (0.5, 0.5)) with the bounds
 /// and numStates a test sets.
@@ -64,9 +46,9 @@ class BoundsSolver : public Solver {
   bool declaresUpperBound_;
 };
 
-/// The PluginError message of solving twoStates() with `inner`, or "" when accepted.
+/// The PluginError message of solving test::twoStateModel() with `inner`, or "" when accepted.
 std::string refusal(const std::shared_ptr<BoundsSolver>& inner) {
-  const pomdp::Model m = twoStates();
+  const pomdp::Model m = test::twoStateModel();
   try {
     guard(std::shared_ptr<Solver>(inner))->solve(m, m.initialBelief, {}, 1);
   } catch (const PluginError& e) {

@@ -8,10 +8,11 @@
 #include <filesystem>
 #include <fstream>
 
+#include "fixture_folder.hpp"
 #include "semap/core/error.hpp"
 #include "semap/plugin/descriptor.hpp"
 #include "semap/plugin/loader.hpp"
-#include "fixture_folder.hpp"
+#include "two_state_model.hpp"
 
 using namespace semap;
 using ::testing::HasSubstr;
@@ -62,28 +63,10 @@ std::string refusal(const fs::path& file) {
   }
 }
 
-pomdp::Model twoStateModel() {
-  pomdp::Model m;
-  m.stateNames = {"a", "b"};
-  m.actionNames = {"stay"};
-  m.observationNames = {"o"};
-  pomdp::SparseMatrix t(2, 2), o(2, 1);
-  t.insert(0, 0) = 1;
-  t.insert(1, 1) = 1;
-  o.insert(0, 0) = 1;
-  o.insert(1, 0) = 1;
-  m.transition = {t};
-  m.observation = {o};
-  m.reward = Eigen::MatrixXd::Constant(2, 1, 1.0);
-  m.discount = 0.5;
-  m.initialBelief = pomdp::Vector::Constant(2, 0.5);
-  return m;
-}
-
 /// twoStateModel with one IR factor of two choices: commit to a (+1 in a,
 /// -1 in b) or to b; flattened, 1 x 3 joint actions (null, a, b).
 pomdp::Model twoStateModelWithInformationReward() {
-  pomdp::Model m = twoStateModel();
+  pomdp::Model m = test::twoStateModel();
   m.name = "two-ir";
   pomdp::InformationRewardFactor f;
   f.name = "commit_state";
@@ -132,7 +115,7 @@ TEST(Loader, LoadsAGoodPluginAndKeepsItsLibraryAlive) {
   auto solver = std::dynamic_pointer_cast<Solver>(p);
   ASSERT_TRUE(solver);
   p.reset();  // the aliasing solver pointer still owns the instance and the library
-  pomdp::Model m = twoStateModel();
+  pomdp::Model m = test::twoStateModel();
   SolveResult r = solver->solve(m, m.initialBelief, {}, 1);
   EXPECT_EQ(r.status, pomdp::SolveStatus::Converged);
   EXPECT_DOUBLE_EQ(r.lowerBound, 2.0);
@@ -290,7 +273,7 @@ TEST(Loader, DiscoversFindsAndLoadsGuardedByName) {
 
 TEST(Guard, ForeignExceptionsBecomePluginErrorsNamingThePlugin) {
   auto solver = guard(std::dynamic_pointer_cast<Solver>(loadPluginFile(fixture("good"))));
-  pomdp::Model m = twoStateModel();
+  pomdp::Model m = test::twoStateModel();
   ParamSet params;
   params.set("fail", std::string("std"));
   solver->configure(params);
@@ -348,7 +331,7 @@ TEST(Guard, ForeignExceptionsBecomePluginErrorsNamingThePlugin) {
 
 TEST(Guard, RunningOutOfMemoryIsAModelTooLargeNotAPluginBug) {
   auto solver = guard(std::dynamic_pointer_cast<Solver>(loadPluginFile(fixture("good"))));
-  pomdp::Model m = twoStateModel();
+  pomdp::Model m = test::twoStateModel();
   ParamSet params;
   params.set("fail", std::string("memory"));
   solver->configure(params);
@@ -545,7 +528,7 @@ TEST(Guard, ASolverWithInformationRewardsGetsTheFactoredModel) {
   EXPECT_TRUE(ignores->seen.informationRewards.empty());
   EXPECT_EQ(r.policy.vectors[0].irChoices, std::vector<int>{-1});
   // a model without IR factors reaches either as it is
-  const pomdp::Model plain = twoStateModel();
+  const pomdp::Model plain = test::twoStateModel();
   guard(std::shared_ptr<Solver>(ignores))->solve(plain, plain.initialBelief, {}, 1);
   EXPECT_EQ(ignores->seen.numActions(), 1);
 }

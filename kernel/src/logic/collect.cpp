@@ -221,13 +221,7 @@ int Grounder::selectWeighted(uint32_t id, uint32_t weights, uint32_t values, uin
     std::vector<uint32_t> nodes;
     for (size_t i = 0; i < w.size(); ++i) {
       TermId name = st_.compound(st_.symbol("select_weighted"), {idT, st_.integer(static_cast<int64_t>(i))});
-      facts_.push_back(FactInfo{name, w[i] / total, group});
-      INode n;
-      n.kind = INode::Fact;
-      n.fact = static_cast<int>(facts_.size() - 1);
-      n.name = name;
-      nodes_.push_back(std::move(n));
-      nodes.push_back(static_cast<uint32_t>(nodes_.size() - 1));
+      nodes.push_back(newFactNode(name, w[i] / total, group));
     }
     it = choiceIndex_.emplace(key, std::move(nodes)).first;
   }

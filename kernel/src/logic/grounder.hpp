@@ -156,6 +156,8 @@ class Grounder {
     std::string name;
   };
   uint32_t newAtomNode(TermId name);
+  /// A probabilistic fact of `group` (-1: independent) and its node.
+  uint32_t newFactNode(TermId name, double probability, int group);
   /// Adds a body (conjunction of literals) to atom `node`; false when it is contradictory.
   bool addBody(uint32_t node, std::vector<Lit> lits, bool negative);
   /// A literal standing for the disjunction of the given conjunctions.

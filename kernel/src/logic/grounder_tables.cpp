@@ -111,14 +111,7 @@ Lit Grounder::choiceLiteral(const Clause& c, VarMap& vm) {
     }
     std::vector<uint32_t> nodes;
     for (size_t i = 0; i < ad.heads.size(); ++i) {
-      TermId name = st_.substitute(ad.heads[i], subst);
-      facts_.push_back(FactInfo{name, ps[i], group});
-      INode n;
-      n.kind = INode::Fact;
-      n.fact = static_cast<int>(facts_.size() - 1);
-      n.name = name;
-      nodes_.push_back(std::move(n));
-      nodes.push_back(static_cast<uint32_t>(nodes_.size() - 1));
+      nodes.push_back(newFactNode(st_.substitute(ad.heads[i], subst), ps[i], group));
     }
     it = choiceIndex_.emplace(key, std::move(nodes)).first;
   }
@@ -337,6 +330,16 @@ bool Grounder::normalize(std::vector<Lit>& lits) {
 uint32_t Grounder::newAtomNode(TermId name) {
   INode n;
   n.kind = INode::Atom;
+  n.name = name;
+  nodes_.push_back(std::move(n));
+  return static_cast<uint32_t>(nodes_.size() - 1);
+}
+
+uint32_t Grounder::newFactNode(TermId name, double probability, int group) {
+  facts_.push_back(FactInfo{name, probability, group});
+  INode n;
+  n.kind = INode::Fact;
+  n.fact = static_cast<int>(facts_.size() - 1);
   n.name = name;
   nodes_.push_back(std::move(n));
   return static_cast<uint32_t>(nodes_.size() - 1);
