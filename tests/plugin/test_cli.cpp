@@ -31,6 +31,14 @@ CliRun semapCli(const std::string& args, const std::string& pluginPath) {
   return shell("SEMAP_PLUGIN_PATH='" + pluginPath + "' '" SEMAP_CLI "' " + args + " 2>&1");
 }
 
+/// Writes dir/two.pomdp: two states, one action, reward 1; returns its path.
+std::filesystem::path writeTwoStatePomdp(const std::filesystem::path& dir) {
+  const std::filesystem::path model = dir / "two.pomdp";
+  std::ofstream(model) << "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\n"
+                          "T: 0\nidentity\nO: 0\nuniform\nR: 0 : * : * : * 1\n";
+  return model;
+}
+
 CliRun shell(const std::string& cmd) {
   CliRun r;
   FILE* pipe = ::popen(cmd.c_str(), "r");
@@ -231,9 +239,7 @@ TEST(Cli, APluginThrowingANonStandardExceptionIsReportedNotFatal) {
   CliRun check = semapCli("plugins --check", dir.string());
   EXPECT_EQ(check.rc, 3) << check.out;
   EXPECT_THAT(check.out, HasSubstr("not a std::exception"));
-  const std::filesystem::path model = folder.dir / "two.pomdp";
-  std::ofstream(model) << "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\n"
-                          "T: 0\nidentity\nO: 0\nuniform\nR: 0 : * : * : * 1\n";
+  const std::filesystem::path model = writeTwoStatePomdp(folder.dir);
   CliRun solve = semapCli("solve '" + model.string() + "' --solver fixture", dir.string());
   EXPECT_EQ(solve.rc, 3) << solve.out;
   EXPECT_THAT(solve.out, HasSubstr("plugin 'fixture': info(), capabilities() or parameters() threw"));
@@ -268,9 +274,7 @@ TEST(Cli, AKernelErrorInsideAPluginNamesThePlugin) {
   // a kernel helper misused inside solve() is the plugin's bug (exit code 3);
   // a ModelError is about the model (exit code 1); both name the plugin
   semap::test::PluginFolder folder;
-  const std::filesystem::path model = folder.dir / "two.pomdp";
-  std::ofstream(model) << "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\n"
-                          "T: 0\nidentity\nO: 0\nuniform\nR: 0 : * : * : * 1\n";
+  const std::filesystem::path model = writeTwoStatePomdp(folder.dir);
   CliRun misuse =
       semapCli("--set solver.fail=misuse solve '" + model.string() + "' --solver fixture", folder.dir.string());
   EXPECT_EQ(misuse.rc, 3) << misuse.out;
@@ -378,9 +382,7 @@ TEST(Cli, ALibraryWithoutManifestIsWarnedAboutOncePerCommand) {
   // solver it loads): the warning must not be printed twice
   semap::test::PluginFolder folder;
   std::filesystem::copy_file(semap::test::fixture("good"), folder.dir / "libsemap-stray.so");
-  const std::filesystem::path model = folder.dir / "two.pomdp";
-  std::ofstream(model) << "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\n"
-                          "T: 0\nidentity\nO: 0\nuniform\nR: 0 : * : * : * 1\n";
+  const std::filesystem::path model = writeTwoStatePomdp(folder.dir);
   CliRun r = semapCli("solve '" + model.string() + "' --solver fixture", folder.dir.string());
   EXPECT_EQ(r.rc, 0) << r.out;
   size_t count = 0;
@@ -448,9 +450,7 @@ TEST(Cli, ANameOnlyALibraryWithoutManifestHasIsUnknownAndSaysWhy) {
   // exit-codes.md: an unknown plugin name is bad input (1); the reason used to be only in a warning line
   semap::test::PluginFolder folder;
   std::filesystem::copy_file(semap::test::fixture("good"), folder.dir / "libsemap-stray.so");
-  const std::filesystem::path model = folder.dir / "two.pomdp";
-  std::ofstream(model) << "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\n"
-                          "T: 0\nidentity\nO: 0\nuniform\nR: 0 : * : * : * 1\n";
+  const std::filesystem::path model = writeTwoStatePomdp(folder.dir);
   CliRun r = semapCli("solve '" + model.string() + "' --solver stray", folder.dir.string());
   EXPECT_EQ(r.rc, 1) << r.out;
   EXPECT_THAT(r.out, HasSubstr("--solver stray: error: no solver plugin named 'stray' (available: fixture"));

@@ -7,6 +7,7 @@
 #include "semap/core/error.hpp"
 #include "semap/plugin/config.hpp"
 #include "semap/plugin/loader.hpp"
+#include "semap/world/partitioning.hpp"
 
 namespace semap::compile {
 
@@ -106,11 +107,7 @@ std::vector<world::Partition> makePartitions(const world::WorldModel& world, con
   // empty, and this holds a partitioner's (the run configuration's, or one the
   // checker does not run) to the same rule.
   for (const auto& p : parts) {
-    bool any = false;
-    for (const auto& o : world.objects)
-      for (int q : o.placements)
-        any = any || std::find(p.placements.begin(), p.placements.end(), q) != p.placements.end();
-    if (any) continue;
+    if (world::mayHoldAnObject(world, p)) continue;
     std::string where, by;
     if (named) {
       where = configured.location.str();

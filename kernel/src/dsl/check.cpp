@@ -273,31 +273,36 @@ class Checker {
   /// Rooms have no extent in the language, so a mistyped coordinate
   /// (`(25, 0.5)` for `(2.5, 0.5)`) cannot be refused; a placement much
   /// farther from the rest of its room than the rest's own span, and more
-  /// than 15 m, is warned of.
+  /// than 15 m, is warned of. Rooms of more than 50 placements (generated
+  /// worlds, not houses) are left out: the test is cubic in a room's size.
   void farPlacements() {
     using world::distance;
-    for (size_t i = 0; i < w_.placements.size(); ++i) {
-      const auto& p = w_.placements[i];
-      if (p.room < 0) continue;
-      double nearest = std::numeric_limits<double>::infinity(), span = 0;
-      std::string nearestName;
-      for (size_t j = 0; j < w_.placements.size(); ++j) {
-        const auto& q = w_.placements[j];
-        if (j == i || q.room != p.room) continue;
-        if (distance(p.position, q.position) < nearest) {
-          nearest = distance(p.position, q.position);
-          nearestName = q.name;
+    std::vector<std::vector<size_t>> byRoom(w_.rooms.size());
+    for (size_t i = 0; i < w_.placements.size(); ++i)
+      if (w_.placements[i].room >= 0) byRoom[static_cast<size_t>(w_.placements[i].room)].push_back(i);
+    for (const auto& members : byRoom) {
+      if (members.size() < 2 || members.size() > 50) continue;
+      for (size_t i : members) {
+        const auto& p = w_.placements[i];
+        double nearest = std::numeric_limits<double>::infinity(), span = 0;
+        std::string nearestName;
+        for (size_t j : members) {
+          if (j == i) continue;
+          const auto& q = w_.placements[j];
+          if (distance(p.position, q.position) < nearest) {
+            nearest = distance(p.position, q.position);
+            nearestName = q.name;
+          }
+          for (size_t k : members)
+            if (k > j && k != i) span = std::max(span, distance(q.position, w_.placements[k].position));
         }
-        for (size_t k = j + 1; k < w_.placements.size(); ++k)
-          if (k != i && w_.placements[k].room == p.room)
-            span = std::max(span, distance(q.position, w_.placements[k].position));
+        if (nearest <= std::max(3 * span, 15.0)) continue;
+        sink_.warning(p.location,
+                      "placement '" + p.name + "' is " + fmtNumber(std::round(nearest * 10) / 10) +
+                          " m from the nearest other placement of room '" + w_.rooms[static_cast<size_t>(p.room)].name +
+                          "' ('" + nearestName + "')",
+                      "check its coordinates: positions are in metres (250 cm, 2.5 m and 2.5 all mean 2.5 m)");
       }
-      if (!std::isfinite(nearest) || nearest <= std::max(3 * span, 15.0)) continue;
-      sink_.warning(p.location,
-                    "placement '" + p.name + "' is " + fmtNumber(std::round(nearest * 10) / 10) +
-                        " m from the nearest other placement of room '" + w_.rooms[p.room].name + "' ('" + nearestName +
-                        "')",
-                    "check its coordinates: positions are in metres (250 cm, 2.5 m and 2.5 all mean 2.5 m)");
     }
   }
 
@@ -932,11 +937,7 @@ class Checker {
       for (auto& p : parts) p.location = w_.partitionerLocation;
     }
     for (const auto& p : parts) {
-      bool any = false;
-      for (const auto& o : w_.objects)
-        for (int q : o.placements)
-          any = any || std::find(p.placements.begin(), p.placements.end(), q) != p.placements.end();
-      if (!any)
+      if (!world::mayHoldAnObject(w_, p))
         error(p.location, "no object may be in partition '" + p.name + "' (" +
                               joinQuoted(names(p.placements)) + "): its POMDP would observe nothing",
               "let an object be there (its 'only at'/'only in'), or put these placements in another partition");

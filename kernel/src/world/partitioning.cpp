@@ -190,6 +190,14 @@ std::vector<Partition> partitionByClusters(const WorldModel& world, const Cluste
   return out;
 }
 
+bool mayHoldAnObject(const WorldModel& world, const Partition& partition) {
+  for (const auto& o : world.objects)
+    for (int q : o.placements)
+      if (std::find(partition.placements.begin(), partition.placements.end(), q) != partition.placements.end())
+        return true;
+  return false;
+}
+
 std::optional<std::string> checkPartitions(const WorldModel& world, const std::vector<Partition>& partitions) {
   std::vector<int> owner(world.placements.size(), -1);
   std::set<std::string> names;

@@ -58,6 +58,11 @@ std::optional<ParameterProblem> checkClusterOptions(const WorldModel& world, con
 /// objects: n * (n+1)^objects (saturating at LLONG_MAX).
 long long partitionStateCount(int placements, int objects);
 
+/// Whether some object of `world` may be in `partition` (one of its
+/// placements is in the object's domain). A partition that no object may be
+/// in cannot be compiled: its POMDP would observe nothing.
+bool mayHoldAnObject(const WorldModel& world, const Partition& partition);
+
 /// Why `partitions` is not a valid partitioning of `world` (a placement in no
 /// partition or in two, an unknown index, an empty partition, a duplicate
 /// name), or nullopt if it is.
