@@ -72,6 +72,15 @@ class Bdd {
     return (f & 1u) ? neg[f >> 1] : pos[f >> 1];
   }
 
+  /// An internal node: its variable's level and children (hi is never
+  /// complemented; lo may be).
+  struct NodeView {
+    uint32_t level;
+    Ref hi;
+    Ref lo;
+  };
+  NodeView node(uint32_t index) const { return {nodes_[index].level, nodes_[index].hi, nodes_[index].lo}; }
+
   /// Discards everything but the nodes reachable from `roots`, which are
   /// rewritten in place to their new references.
   void compact(std::vector<Ref*> roots);

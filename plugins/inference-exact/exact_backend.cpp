@@ -281,26 +281,33 @@ std::string ExactBackend::literalName(Literal l) const {
   return name + (logic::isNegated(l) ? "=false" : "=true");
 }
 
-InferenceResult ExactBackend::marginals(const std::vector<EvidenceItem>& evidence, bool useProgramEvidence) {
-  if (!prepared_) throw Error("exact inference: marginals() called before prepare()");
+std::vector<Literal> ExactBackend::usedEvidence(const std::vector<EvidenceItem>& evidence,
+                                                bool useProgramEvidence) const {
+  if (!prepared_) throw Error("exact inference: called before prepare()");
   const std::vector<EvidenceItem>& used =
       (evidence.empty() && useProgramEvidence) ? program_.evidence : evidence;
   for (const EvidenceItem& e : used)
     if (e.literal == 0 || static_cast<size_t>(logic::nodeOf(e.literal)) >= program_.nodes.size())
       throw ModelError("exact inference: evidence literal " + std::to_string(e.literal) +
                        " is not a node of the prepared program");
-  const std::vector<Literal> key = evidenceKey(used);
+  return evidenceKey(used);
+}
+
+ModelError ExactBackend::impossibleEvidence(const std::vector<Literal>& key) const {
+  std::ostringstream os;
+  os << "exact inference: the evidence has probability 0 (";
+  for (size_t i = 0; i < key.size(); ++i) os << (i ? ", " : "") << literalName(key[i]);
+  os << ")";
+  return ModelError(os.str());
+}
+
+InferenceResult ExactBackend::marginals(const std::vector<EvidenceItem>& evidence, bool useProgramEvidence) {
+  const std::vector<Literal> key = usedEvidence(evidence, useProgramEvidence);
   EvidenceEntry& entry = entryFor(key);
   bdd_->evaluate(entry.sweep, pTrue_, pFalse_, pos_, neg_);
   stats_.circuitNodes = entry.sweep.size();
   const Scaled pe = Bdd::valueOf(entry.evidence, pos_, neg_);
-  if (pe.isZero()) {
-    std::ostringstream os;
-    os << "exact inference: the evidence has probability 0 (";
-    for (size_t i = 0; i < key.size(); ++i) os << (i ? ", " : "") << literalName(key[i]);
-    os << ")";
-    throw ModelError(os.str());
-  }
+  if (pe.isZero()) throw impossibleEvidence(key);
   InferenceResult result;
   result.evidenceProbability = pe.value();
   result.marginals.reserve(program_.queries.size());

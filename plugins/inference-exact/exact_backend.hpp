@@ -8,13 +8,15 @@
 #include <vector>
 
 #include "bdd.hpp"
+#include "semap/core/error.hpp"
 #include "semap/plugin/inference.hpp"
 #include "variable_order.hpp"
 
 namespace semap::inference {
 
-/// Exact marginals by knowledge compilation into an OBDD.
-class ExactBackend : public InferenceBackend {
+/// Exact marginals by knowledge compilation into an OBDD, and most probable
+/// explanations by max-product over the same circuit.
+class ExactBackend : public InferenceBackend, public ExplanationBackend {
  public:
   /// What the last prepare() and marginals() built, for benchmarks and logs.
   struct Stats {
@@ -34,6 +36,9 @@ class ExactBackend : public InferenceBackend {
   void prepare(const logic::GroundProgram& program) override;
   InferenceResult marginals(const std::vector<logic::EvidenceItem>& evidence, bool useProgramEvidence = true) override;
   void setProbabilities(const std::vector<logic::ProbabilityUpdate>& updates) override;
+  /// MPE on the compiled evidence (mpe.cpp).
+  Explanation mostProbableExplanation(const std::vector<logic::EvidenceItem>& evidence,
+                                      bool useProgramEvidence = true) override;
   const Stats& stats() const { return stats_; }
 
  private:
@@ -49,6 +54,11 @@ class ExactBackend : public InferenceBackend {
   void updateWeights(int fact);
   void updateGroupWeights(int group);
   EvidenceEntry& entryFor(const std::vector<logic::Literal>& key);
+  /// The evidence a call uses, checked against the program, as a sorted key.
+  std::vector<logic::Literal> usedEvidence(const std::vector<logic::EvidenceItem>& evidence,
+                                           bool useProgramEvidence) const;
+  /// The ModelError for evidence of probability 0, naming its literals.
+  ModelError impossibleEvidence(const std::vector<logic::Literal>& key) const;
   std::string literalName(logic::Literal l) const;
 
   logic::GroundProgram program_;

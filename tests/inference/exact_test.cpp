@@ -287,6 +287,64 @@ TEST(Exact, AgreesWithEnumerationOnRandomPrograms) {
   EXPECT_GT(zeroEvidence, 0);  // the generator does produce impossible evidence
 }
 
+// The most probable explanation against enumeration: same probability (the
+// world found is one of the best), a world where the evidence holds, with
+// each order, and ModelError exactly when the evidence is impossible.
+TEST(Exact, MostProbableExplanationAgreesWithEnumeration) {
+  const uint64_t root = 20261222;
+  int checked = 0, withGroups = 0;
+  for (uint64_t i = 0; i < 400; ++i) {
+    semap::Rng rng = semap::Seeder(root).stream("random-program", i);
+    const GroundProgram gp = semap::testing::randomProgram(rng, 7, 3, 16);
+    const double bestP = semap::testing::bestWorldProbability(gp, gp.evidence);
+    for (const char* order : {"topdown", "force", "dfs", "index", "groups"}) {
+      SCOPED_TRACE("seed " + std::to_string(root) + " program " + std::to_string(i) + " order " + order + "\n" +
+                   dump(gp));
+      auto ex = makeExact(order);
+      ex.prepare(gp);
+      if (bestP == 0) {
+        EXPECT_THROW(ex.mostProbableExplanation({}), ModelError);
+        continue;
+      }
+      const semap::Explanation mpe = ex.mostProbableExplanation({});
+      EXPECT_NEAR(std::exp(mpe.logProbability), bestP, 1e-12);
+      EXPECT_NEAR(semap::logic::worldLogProbability(gp, mpe.facts), mpe.logProbability, 1e-9);
+      const auto values = semap::logic::nodeValues(gp, mpe.facts);
+      for (const EvidenceItem& e : gp.evidence) EXPECT_EQ(semap::logic::literalHolds(values, e.literal), e.value);
+      ++checked;
+      if (!gp.groups.empty()) ++withGroups;
+    }
+  }
+  EXPECT_GT(checked, 1400);
+  EXPECT_GT(withGroups, 700);
+}
+
+// A hand-checked MPE: an AD whose most probable member is ruled out by the
+// evidence; the chain variables after the chosen member are not weighed.
+TEST(Exact, MostProbableExplanationOfAnAnnotatedDisjunction) {
+  GroundProgram gp;
+  const int g = gp.addGroup("color");
+  const Literal red = gp.addFact("red", 0.5, g);
+  const Literal green = gp.addFact("green", 0.3, g);
+  const Literal blue = gp.addFact("blue", 0.15, g);  // none: 0.05
+  const Literal seen = gp.addFact("seen", 0.9);
+  gp.queries.push_back(Query{"q", gp.addOr({green, blue})});
+  auto ex = makeExact("index");
+  ex.prepare(gp);
+  semap::Explanation m = ex.mostProbableExplanation({});
+  EXPECT_NEAR(std::exp(m.logProbability), 0.5 * 0.9, 1e-12);
+  EXPECT_EQ(m.facts, (std::vector<char>{1, 0, 0, 1}));
+  m = ex.mostProbableExplanation({EvidenceItem{red, false}});
+  EXPECT_NEAR(std::exp(m.logProbability), 0.3 * 0.9, 1e-12);
+  EXPECT_EQ(m.facts, (std::vector<char>{0, 1, 0, 1}));
+  m = ex.mostProbableExplanation({EvidenceItem{red, false}, EvidenceItem{green, false}, EvidenceItem{seen, false}});
+  EXPECT_NEAR(std::exp(m.logProbability), 0.15 * 0.1, 1e-12);
+  EXPECT_EQ(m.facts, (std::vector<char>{0, 0, 1, 0}));
+  m = ex.mostProbableExplanation({EvidenceItem{red, false}, EvidenceItem{green, false}, EvidenceItem{blue, false}});
+  EXPECT_NEAR(std::exp(m.logProbability), 0.05 * 0.9, 1e-12);
+  EXPECT_THROW(ex.mostProbableExplanation({EvidenceItem{red, true}, EvidenceItem{green, true}}), ModelError);
+}
+
 // An object's location (an AD over 32 placements) selecting among noisy-or
 // detection facts, as the world compiler asks: with the AD below the detection
 // facts the BDD passes a million nodes; the race finds the AD-on-top order.

@@ -24,13 +24,14 @@ inline bool literalValue(const std::vector<char>& value, logic::Literal l) {
   return logic::isNegated(l) ? !v : v;
 }
 
-inline OracleAnswer enumerateWorlds(const logic::GroundProgram& gp, const std::vector<logic::EvidenceItem>& evidence) {
+/// Calls visit(weight, factTrue, nodeValue) for every possible world of
+/// positive weight (independent facts: 2^n; groups: a member or none).
+template <typename Visit>
+void forEachWorld(const logic::GroundProgram& gp, Visit&& visit) {
   using logic::GroundNode;
   std::vector<int> independent;
   for (size_t f = 0; f < gp.facts.size(); ++f)
     if (gp.facts[f].group < 0) independent.push_back(static_cast<int>(f));
-  OracleAnswer out;
-  out.joint.assign(gp.queries.size(), 0.0);
   std::vector<char> factTrue(gp.facts.size(), 0);
   std::vector<size_t> choice(gp.groups.size(), 0);  // 0 = none, i = member i-1
   std::vector<char> value(gp.nodes.size(), 0);
@@ -76,12 +77,7 @@ inline OracleAnswer enumerateWorlds(const logic::GroundProgram& gp, const std::v
           }
         }
       }
-      bool ok = true;
-      for (const auto& e : evidence) ok = ok && (literalValue(value, e.literal) == e.value);
-      if (!ok) continue;
-      out.evidence += w;
-      for (size_t q = 0; q < gp.queries.size(); ++q)
-        if (literalValue(value, gp.queries[q].literal)) out.joint[q] += w;
+      visit(w, factTrue, value);
     }
     // next combination of group choices
     size_t g = 0;
@@ -91,7 +87,34 @@ inline OracleAnswer enumerateWorlds(const logic::GroundProgram& gp, const std::v
     }
     if (g == gp.groups.size()) break;
   }
+}
+
+inline bool holds(const std::vector<char>& value, const std::vector<logic::EvidenceItem>& evidence) {
+  for (const auto& e : evidence)
+    if (literalValue(value, e.literal) != e.value) return false;
+  return true;
+}
+
+inline OracleAnswer enumerateWorlds(const logic::GroundProgram& gp, const std::vector<logic::EvidenceItem>& evidence) {
+  OracleAnswer out;
+  out.joint.assign(gp.queries.size(), 0.0);
+  forEachWorld(gp, [&](double w, const std::vector<char>&, const std::vector<char>& value) {
+    if (!holds(value, evidence)) return;
+    out.evidence += w;
+    for (size_t q = 0; q < gp.queries.size(); ++q)
+      if (literalValue(value, gp.queries[q].literal)) out.joint[q] += w;
+  });
   return out;
+}
+
+/// The largest P(world) over the worlds where `evidence` holds (0 if none):
+/// the most probable explanation's probability, by enumeration.
+inline double bestWorldProbability(const logic::GroundProgram& gp, const std::vector<logic::EvidenceItem>& evidence) {
+  double best = 0;
+  forEachWorld(gp, [&](double w, const std::vector<char>&, const std::vector<char>& value) {
+    if (w > best && holds(value, evidence)) best = w;
+  });
+  return best;
 }
 
 /// A random ground program: independent facts (some of probability 0 or 1),

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -217,6 +218,62 @@ TEST(Cli, ProbPrintsProbLogLinesOrOneJsonObject) {
       EXPECT_GT(j.at("effective_sample_size").get<double>(), 0.0);
     }
   }
+}
+
+// `problog mpe` and `problog sample`: the most probable world where the
+// evidence holds, and worlds drawn from the program with the evidence by
+// rejection.
+TEST(Cli, ProbMpeAndSampleFollowProbLog) {
+  semap::test::PluginFolder folder;
+  const std::filesystem::path program = folder.dir / "alarm.pl";
+  {
+    std::ofstream(program) << "0.3::burglary. 0.2::earthquake. 0.7::hears(mary). 0.4::hears(john).\n"
+                              "alarm :- burglary. alarm :- earthquake. calls(X) :- alarm, hears(X).\n"
+                              "evidence(calls(john)). query(burglary). query(earthquake).\n";
+  }
+  const std::string run = "SEMAP_PLUGIN_PATH='" SEMAP_PLUGIN_DIR "' '" SEMAP_CLI "' prob '" + program.string() + "' ";
+  CliRun mpe = shell(run + "--mpe 2>&1");
+  EXPECT_EQ(mpe.rc, 0) << mpe.out;
+  // burglary, no earthquake, john hears: 0.3 * 0.8 * 0.4 (mary is not in the relevant program)
+  EXPECT_EQ(mpe.out, "burglary\n\\+earthquake\n% Probability: 0.096\n");
+  CliRun json = shell(run + "--mpe --json 2>/dev/null");
+  ASSERT_EQ(json.rc, 0) << json.out;
+  const auto j = nlohmann::json::parse(json.out);
+  EXPECT_NEAR(j.at("probability").get<double>(), 0.096, 1e-12);
+  EXPECT_EQ(j.at("atoms").size(), 2u);
+  EXPECT_EQ(j.at("facts").size(), 3u);
+  CliRun sampling = shell(run + "--mpe --backend sampling 2>&1");
+  EXPECT_EQ(sampling.rc, 1) << sampling.out;
+  EXPECT_THAT(sampling.out, HasSubstr("'sampling' does not compute most probable explanations"));
+  EXPECT_EQ(shell(run + "--mpe --sample 3 2>&1").rc, 2);
+
+  // P(burglary | calls(john)) = 0.3 / (1 - 0.7 * 0.8) = 0.6818...
+  const int n = 4000;
+  CliRun samples = shell(run + "--sample " + std::to_string(n) + " --seed 7 2>/dev/null");
+  ASSERT_EQ(samples.rc, 0) << samples.out.substr(0, 500);
+  std::istringstream lines(samples.out);
+  int worlds = 0, burglary = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line == "----")
+      ++worlds;
+    else if (line == "burglary.")
+      ++burglary;
+    else
+      EXPECT_EQ(line, "earthquake.");
+  }
+  EXPECT_EQ(worlds, n);
+  const double p = 0.3 / (1 - 0.7 * 0.8);
+  EXPECT_NEAR(static_cast<double>(burglary) / n, p, 4 * std::sqrt(p * (1 - p) / n));
+  EXPECT_EQ(shell(run + "--sample " + std::to_string(n) + " --seed 7 2>/dev/null").out, samples.out);
+  EXPECT_NE(shell(run + "--sample " + std::to_string(n) + " --seed 8 2>/dev/null").out, samples.out);
+
+  // impossible evidence ends with a message, not a loop
+  const std::filesystem::path never = folder.dir / "never.pl";
+  { std::ofstream(never) << "0.5::a. evidence(a). evidence(\\+a). query(a).\n"; }
+  CliRun impossible =
+      shell("SEMAP_PLUGIN_PATH='" SEMAP_PLUGIN_DIR "' '" SEMAP_CLI "' prob '" + never.string() + "' --sample 1 2>&1");
+  EXPECT_EQ(impossible.rc, 1) << impossible.out;
+  EXPECT_THAT(impossible.out, HasSubstr("0 of 1000000 drawn worlds satisfied the evidence"));
 }
 
 namespace {

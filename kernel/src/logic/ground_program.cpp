@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <unordered_set>
 
@@ -261,6 +262,75 @@ void GroundProgram::print(std::ostream& out) const {
   for (const Query& q : queries) out << "query " << q.name << " = " << literalText(q.literal) << '\n';
   for (const EvidenceItem& e : evidence)
     out << "evidence " << literalText(e.literal) << ' ' << (e.value ? "true" : "false") << '\n';
+}
+
+std::vector<char> nodeValues(const GroundProgram& program, const std::vector<char>& factTrue) {
+  if (factTrue.size() != program.facts.size())
+    throw ModelError("ground program: a world assigns " + std::to_string(factTrue.size()) + " facts, the program has " +
+                     std::to_string(program.facts.size()));
+  std::vector<char> value(program.nodes.size(), 0);
+  for (size_t i = 0; i < program.nodes.size(); ++i) {
+    const GroundNode& n = program.nodes[i];
+    switch (n.kind) {
+      case GroundNode::Kind::True:
+        value[i] = 1;
+        break;
+      case GroundNode::Kind::Fact:
+        value[i] = factTrue[static_cast<size_t>(n.fact)] != 0;
+        break;
+      case GroundNode::Kind::And:
+        value[i] = std::all_of(n.children.begin(), n.children.end(), [&](Literal c) { return literalHolds(value, c); });
+        break;
+      case GroundNode::Kind::Or:
+        value[i] = std::any_of(n.children.begin(), n.children.end(), [&](Literal c) { return literalHolds(value, c); });
+        break;
+    }
+  }
+  return value;
+}
+
+double worldLogProbability(const GroundProgram& program, const std::vector<char>& factTrue) {
+  if (factTrue.size() != program.facts.size())
+    throw ModelError("ground program: a world assigns " + std::to_string(factTrue.size()) + " facts, the program has " +
+                     std::to_string(program.facts.size()));
+  double logP = 0;
+  for (size_t f = 0; f < program.facts.size(); ++f) {
+    if (program.facts[f].group >= 0) continue;
+    const double p = program.facts[f].probability;
+    logP += std::log(factTrue[f] ? p : 1.0 - p);
+  }
+  for (const ChoiceGroup& g : program.groups) {
+    int chosen = -1;
+    double sum = 0;
+    for (int m : g.facts) {
+      sum += program.facts[static_cast<size_t>(m)].probability;
+      if (!factTrue[static_cast<size_t>(m)]) continue;
+      if (chosen >= 0) return -std::numeric_limits<double>::infinity();
+      chosen = m;
+    }
+    const double none = sum >= 1.0 - kChoiceMassTolerance ? 0.0 : 1.0 - sum;
+    logP += std::log(chosen >= 0 ? program.facts[static_cast<size_t>(chosen)].probability : none);
+  }
+  return logP;
+}
+
+std::vector<char> sampleWorld(const GroundProgram& program, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<char> world(program.facts.size(), 0);
+  for (size_t f = 0; f < program.facts.size(); ++f)
+    if (program.facts[f].group < 0) world[f] = unit(rng) < program.facts[f].probability;
+  for (const ChoiceGroup& g : program.groups) {
+    double u = unit(rng);
+    for (int m : g.facts) {
+      const double p = program.facts[static_cast<size_t>(m)].probability;
+      if (u < p) {
+        world[static_cast<size_t>(m)] = 1;
+        break;
+      }
+      u -= p;
+    }
+  }
+  return world;
 }
 
 }  // namespace semap::logic

@@ -29,7 +29,7 @@ std::vector<double> enumerateWorlds(const GroundProgram& gp) {
   std::vector<char> value(gp.nodes.size(), 0), factTrue(nf, 0);
   std::vector<double> num(gp.queries.size(), 0);
   double den = 0;
-  auto litValue = [&](Literal l) { bool v = value[static_cast<size_t>(nodeOf(l))] != 0; return isNegated(l) ? !v : v; };
+  auto litValue = [&](Literal l) { return literalHolds(value, l); };
   for (;;) {
     double w = 1;
     std::fill(factTrue.begin(), factTrue.end(), 0);
@@ -56,25 +56,7 @@ std::vector<double> enumerateWorlds(const GroundProgram& gp) {
       }
     }
     if (w > 0) {
-      for (size_t i = 0; i < gp.nodes.size(); ++i) {
-        const GroundNode& n = gp.nodes[i];
-        switch (n.kind) {
-          case GroundNode::Kind::True: value[i] = 1; break;
-          case GroundNode::Kind::Fact: value[i] = factTrue[static_cast<size_t>(n.fact)]; break;
-          case GroundNode::Kind::And: {
-            bool v = true;
-            for (Literal c : n.children) v = v && litValue(c);
-            value[i] = v;
-            break;
-          }
-          case GroundNode::Kind::Or: {
-            bool v = false;
-            for (Literal c : n.children) v = v || litValue(c);
-            value[i] = v;
-            break;
-          }
-        }
-      }
+      value = nodeValues(gp, factTrue);
       bool ok = true;
       for (const auto& e : gp.evidence) ok = ok && litValue(e.literal) == e.value;
       if (ok) {

@@ -213,13 +213,14 @@ class GuardedSolver final : public GuardedBase<Solver> {
   }
 };
 
-class GuardedInference final : public GuardedBase<InferenceBackend> {
+class GuardedInference final : public GuardedBase<InferenceBackend>, public ExplanationBackend {
  public:
   using GuardedBase::GuardedBase;
   void prepare(const logic::GroundProgram& program) override {
     ensureConfigured();
     guarded(name_, "prepare()", [&] { inner_->prepare(program); });
     queries_ = program.queries.size();
+    facts_ = program.facts.size();
     programEvidence_ = program.evidence.size();
     prepared_ = true;
   }
@@ -255,9 +256,28 @@ class GuardedInference final : public GuardedBase<InferenceBackend> {
   void setSeed(uint64_t seed) override {
     guarded(name_, "setSeed()", [&] { inner_->setSeed(seed); });
   }
+  // the optional interface: forwarded when the plugin has it, refused as a
+  // usage error when it has not
+  Explanation mostProbableExplanation(const std::vector<logic::EvidenceItem>& evidence,
+                                      bool useProgramEvidence) override {
+    auto* inner = dynamic_cast<ExplanationBackend*>(inner_.get());
+    if (!inner)
+      throw InputError("the inference backend '" + name_ +
+                       "' does not compute most probable explanations (the exact backend does)");
+    if (!prepared_) throw PluginError(name_, "mostProbableExplanation() called before prepare()");
+    Explanation e = guarded(name_, "mostProbableExplanation()",
+                            [&] { return inner->mostProbableExplanation(evidence, useProgramEvidence); });
+    if (e.facts.size() != facts_)
+      throw PluginError(name_, "mostProbableExplanation() returned a world of " + std::to_string(e.facts.size()) +
+                                   " facts for a program of " + std::to_string(facts_));
+    if (std::isnan(e.logProbability) || e.logProbability > 1e-9)
+      throw PluginError(name_, "mostProbableExplanation() returned ln P(world) = " + formatBound(e.logProbability));
+    return e;
+  }
 
  private:
   size_t queries_ = 0;
+  size_t facts_ = 0;
   size_t programEvidence_ = 0;
   bool prepared_ = false;
 };

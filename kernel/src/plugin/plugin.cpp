@@ -18,6 +18,7 @@ namespace semap {
 Plugin::~Plugin() = default;
 Solver::~Solver() = default;
 InferenceBackend::~InferenceBackend() = default;
+ExplanationBackend::~ExplanationBackend() = default;
 Partitioner::~Partitioner() = default;
 
 SolveResult stoppedDuringSetUp(const pomdp::Model& model, const pomdp::Vector& initialBelief, pomdp::SolveStatus status,

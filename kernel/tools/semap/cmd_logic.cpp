@@ -1,14 +1,19 @@
 // `semap prob FILE.pl`: ground a ProbLog program and print each query's
-// probability the way `problog` does (`query:\tprobability`).
+// probability the way `problog` does (`query:\tprobability`); with --mpe its
+// most probable explanation (`problog mpe`), with --sample N possible worlds
+// drawn from it (`problog sample`).
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 
 #include "commands.hpp"
 #include "semap/core/diagnostics.hpp"
+#include "semap/core/seeder.hpp"
 #include "semap/logic/engine.hpp"
 #include "semap/plugin/config.hpp"
 #include "semap/plugin/loader.hpp"
@@ -26,8 +31,103 @@ struct ProbOptions {
   bool exportProblog = false;
   bool stats = false;
   bool json = false;
+  bool mpe = false;
+  std::optional<int64_t> sampleWorlds;  ///< --sample N
   size_t maxAnswers = logic::GroundingOptions{}.maxAnswers;
 };
+
+std::string formatProbability(double p) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", p);
+  return buf;
+}
+
+// `problog mpe`: the most probable world where the evidence holds; its
+// queries' values (every fact's, without queries) and P(world)
+void printExplanation(const ProbOptions& po, const std::string& backendName, const logic::GroundProgram& gp,
+                      InferenceBackend& backend) {
+  // loaded backends are guarded, and the guard has the interface: it says
+  // itself when the plugin behind it lacks it
+  auto* explainer = dynamic_cast<ExplanationBackend*>(&backend);
+  if (!explainer)
+    throw InputError("the inference backend '" + backendName + "' does not compute most probable explanations");
+  backend.prepare(gp);
+  const Explanation mpe = explainer->mostProbableExplanation({}, true);
+  const std::vector<char> values = logic::nodeValues(gp, mpe.facts);
+  std::vector<std::pair<std::string, bool>> shown;
+  if (!gp.queries.empty()) {
+    for (const logic::Query& q : gp.queries) shown.emplace_back(q.name, logic::literalHolds(values, q.literal));
+  } else {
+    for (size_t f = 0; f < gp.facts.size(); ++f) shown.emplace_back(gp.facts[f].name, mpe.facts[f] != 0);
+  }
+  const double probability = std::exp(mpe.logProbability);
+  if (po.json) {
+    nlohmann::json j;
+    j["file"] = po.file;
+    j["backend"] = backendName;
+    j["task"] = "mpe";
+    j["probability"] = probability;
+    j["log_probability"] = mpe.logProbability;
+    nlohmann::json atoms = nlohmann::json::array();
+    for (const auto& [name, value] : shown) atoms.push_back({{"atom", name}, {"value", value}});
+    j["atoms"] = atoms;
+    nlohmann::json facts = nlohmann::json::array();
+    for (size_t f = 0; f < gp.facts.size(); ++f)
+      facts.push_back({{"fact", gp.facts[f].name}, {"value", mpe.facts[f] != 0}});
+    j["facts"] = facts;
+    std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    return;
+  }
+  for (const auto& [name, value] : shown) std::cout << (value ? "" : "\\+") << name << "\n";
+  std::cout << "% Probability: " << formatProbability(probability) << "\n";
+}
+
+// `problog sample`: N worlds drawn from the program; evidence by rejection
+void printSamples(const ProbOptions& po, const GlobalOptions& options, const logic::GroundProgram& gp) {
+  const auto n = static_cast<uint64_t>(*po.sampleWorlds);
+  announceSeed(options);
+  Rng rng = Seeder(options.seed).stream("prob-sample");
+  // a bound on the draws, so that evidence of tiny probability ends with a
+  // message instead of running on: P(e) below 1/1000 is better served by
+  // marginals, which condition exactly
+  const uint64_t maxDraws = std::max<uint64_t>(1000000, 1000 * n);
+  nlohmann::json samples = nlohmann::json::array();
+  uint64_t accepted = 0, draws = 0;
+  while (accepted < n) {
+    if (draws == maxDraws) {
+      std::ostringstream os;
+      os << "--sample: " << accepted << " of " << draws << " drawn worlds satisfied the evidence (P(evidence) ~ "
+         << static_cast<double>(accepted) / static_cast<double>(draws) << "), short of " << n
+         << "; compute the marginals instead (without --sample), which condition on the evidence exactly";
+      throw ModelError(os.str());
+    }
+    ++draws;
+    const std::vector<char> world = logic::sampleWorld(gp, rng);
+    const std::vector<char> values = logic::nodeValues(gp, world);
+    bool ok = true;
+    for (const logic::EvidenceItem& e : gp.evidence) ok = ok && logic::literalHolds(values, e.literal) == e.value;
+    if (!ok) continue;
+    ++accepted;
+    if (po.json) {
+      nlohmann::json queries = nlohmann::json::object();
+      for (const logic::Query& q : gp.queries) queries[q.name] = logic::literalHolds(values, q.literal);
+      samples.push_back({{"queries", queries}, {"probability", std::exp(logic::worldLogProbability(gp, world))}});
+    } else {
+      for (const logic::Query& q : gp.queries)
+        if (logic::literalHolds(values, q.literal)) std::cout << q.name << ".\n";
+      std::cout << "----\n";
+    }
+  }
+  if (po.json) {
+    nlohmann::json j;
+    j["file"] = po.file;
+    j["task"] = "sample";
+    j["seed"] = options.seed;
+    j["draws"] = draws;
+    j["samples"] = samples;
+    std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+  }
+}
 
 void runProb(const ProbOptions& po, const GlobalOptions& options) {
   logic::Program program;
@@ -54,6 +154,11 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
     if (po.stats) printGroundingStats();
     return;
   }
+  if (po.sampleWorlds) {
+    printSamples(po, options, gp);
+    if (po.stats) printGroundingStats();
+    return;
+  }
   PluginChoices flags;
   flags.inference = po.backend;
   flags.inferenceFlag = "--backend";
@@ -74,6 +179,11 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
       throw InputError("--samples: the backend '" + config.inference.name + "' takes no samples parameter");
   }
   backend->configure(params);
+  if (po.mpe) {
+    printExplanation(po, config.inference.name, gp, *backend);
+    if (po.stats) printGroundingStats();
+    return;
+  }
   const bool exact = backend->capabilities().exact;
   if (!exact) {
     announceSeed(options);
@@ -103,9 +213,7 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
     // are in --json; their largest is said on stderr)
     double largestError = 0;
     for (const Marginal& m : r.marginals) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.10g", m.probability);
-      std::cout << m.query << ":\t" << buf << "\n";
+      std::cout << m.query << ":\t" << formatProbability(m.probability) << "\n";
       largestError = std::max(largestError, m.standardError);
     }
     if (!exact && !r.marginals.empty())
@@ -126,9 +234,25 @@ void registerLogicCommands(CLI::App& app, GlobalOptions& options) {
   cmd->add_option("--backend", po->backend,
                   "inference plugin: exact or sampling (default: the run config's, exact; its parameters: --set "
                   "inference.KEY=V)");
-  cmd->add_option("--samples", po->samples, "samples per query (sampling backend)");
-  cmd->add_flag("--ground", po->printGround, "print the relevant ground program instead of evaluating it");
-  cmd->add_flag("--export", po->exportProblog, "print the program as ProbLog text (as read) and stop");
+  CLI::Option* samples = cmd->add_option("--samples", po->samples, "samples per query (sampling backend)");
+  CLI::Option* ground =
+      cmd->add_flag("--ground", po->printGround, "print the relevant ground program instead of evaluating it");
+  CLI::Option* exportText =
+      cmd->add_flag("--export", po->exportProblog, "print the program as ProbLog text (as read) and stop");
+  CLI::Option* mpe = cmd->add_flag(
+      "--mpe", po->mpe,
+      "print the most probable explanation, as `problog mpe`: the most probable world where the evidence holds (each "
+      "query true or \\+query, every fact's value without queries) and its probability (exact backend)");
+  CLI::Option* sample =
+      cmd->add_option("--sample", po->sampleWorlds,
+                      "draw N possible worlds, as `problog sample`: the true queries of each, then ----; evidence by "
+                      "rejection (seeded by --seed)")
+          ->check(CLI::Range(int64_t{1}, int64_t{100000000}));
+  for (CLI::Option* a : {ground, exportText, mpe, sample})
+    for (CLI::Option* b : {ground, exportText, mpe, sample})
+      if (a != b) a->excludes(b);
+  samples->excludes(mpe);
+  samples->excludes(sample);
   cmd->add_flag("--stats", po->stats, "print grounding statistics to stderr");
   cmd->add_flag("--json", po->json,
                 "print one JSON object: each query's probability (and standard error with sampling), the backend, "

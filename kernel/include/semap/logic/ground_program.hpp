@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <ostream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -104,5 +105,24 @@ struct GroundProgram {
 
   std::vector<Literal> factNodes_;  ///< fact index -> its literal (kept by addFact)
 };
+
+/// The truth value of every node (1 or 0) in the world where exactly the
+/// facts with `factTrue[f] != 0` hold: one pass, since children precede
+/// their parents. `factTrue` has one entry per fact.
+std::vector<char> nodeValues(const GroundProgram& program, const std::vector<char>& factTrue);
+/// Whether literal `l` holds, given nodeValues()' result.
+inline bool literalHolds(const std::vector<char>& values, Literal l) {
+  const bool v = values[static_cast<size_t>(nodeOf(l))] != 0;
+  return isNegated(l) ? !v : v;
+}
+/// ln P(world) of a fact assignment: p or 1 - p for each independent fact,
+/// and for each annotated-disjunction group the probability of its true
+/// member, or of none (1 - the members' sum). −infinity when two members of
+/// one group are true or the world is impossible.
+double worldLogProbability(const GroundProgram& program, const std::vector<char>& factTrue);
+/// A world drawn from the program's distribution: each independent fact true
+/// with its probability, each group's member i with p_i (none with what is
+/// left). One uniform draw per fact and per group, in index order.
+std::vector<char> sampleWorld(const GroundProgram& program, std::mt19937_64& rng);
 
 }  // namespace semap::logic

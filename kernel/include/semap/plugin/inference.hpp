@@ -44,4 +44,28 @@ class SEMAP_VISIBLE InferenceBackend : public Plugin {
   virtual void setSeed(uint64_t seed) { (void)seed; }
 };
 
+/// A most probable explanation: the most probable possible world (a truth
+/// value for every probabilistic fact of the prepared program) in which the
+/// evidence holds, as ProbLog2's `mpe` task finds it.
+struct Explanation {
+  std::vector<char> facts;    ///< per fact of the prepared program: 1 true, 0 false
+  double logProbability = 0;  ///< ln P(world): the joint probability, not conditioned on the evidence
+};
+
+/// An optional interface an inference backend may implement besides
+/// InferenceBackend: the kernel finds it with dynamic_cast (`semap prob
+/// --mpe`), so backends without it, and plugins built before it existed,
+/// are unaffected (docs/abi-policy.md, "Optional interfaces").
+class SEMAP_VISIBLE ExplanationBackend {
+ public:
+  /// Defined in libsemap (the key function).
+  virtual ~ExplanationBackend();
+  /// The most probable world of the prepared program under `evidence` (the
+  /// program's own when `evidence` is empty and `useProgramEvidence` is
+  /// true); ties are broken arbitrarily but deterministically. Throws
+  /// ModelError when P(evidence) = 0.
+  virtual Explanation mostProbableExplanation(const std::vector<logic::EvidenceItem>& evidence,
+                                              bool useProgramEvidence = true) = 0;
+};
+
 }  // namespace semap
