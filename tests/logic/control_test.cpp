@@ -153,6 +153,71 @@ TEST(Library, ListAndTextPredicatesOfProbLogsLibraries) {
   EXPECT_NE(errorOf("a :- X is log10(0). query(a).").find("log10 of a non-positive number"), std::string::npos);
 }
 
+// The text predicates of SWI-Prolog that ProbLog models use, by code points
+// (so 'héllo' has 5), library(apply)'s convlist/scanl/foldl/6 in ProbLog2's
+// definitions, library(string), and erf/lgamma/gamma.
+TEST(Library, TextApplyAndMathPredicates) {
+  auto p = probabilities(
+      "dbl(X, Y) :- X > 1, Y is X * 2.\n"
+      "add(X, A0, A) :- A is A0 + X.\n"
+      "mul3(A, B, C, S0, S) :- S is S0 + A * B * C.\n"
+      "cmp(X, O) :- compare(O, X, 2).\n"
+      "r(1, L) :- findall(B-S, sub_atom(abc, B, 2, _, S), L).\n"
+      "r(2, B) :- sub_atom(hello_world, B, _, 0, world).\n"
+      "r(3, X) :- upcase_atom('h\xc3\xa9llo', X).\n"
+      "r(4, X) :- string_concat(\"ab\", \"cd\", X).\n"
+      "r(5, L) :- findall(X+Y, string_concat(X, Y, \"ab\"), L).\n"
+      "r(6, N) :- string_length(\"h\xc3\xa9llo\", N).\n"
+      "r(7, L) :- string_chars(\"abc\", L).\n"
+      "r(8, L) :- split_string(\"a,b,,c \", \",\", \" \", L).\n"
+      "r(9, T) :- term_string(T, \"g(1, [a,b])\").\n"
+      "r(10, A) :- format(atom(A), \"~w and ~a: ~d, ~2f~~\", [f(x), abc, 42, 3.14159]).\n"
+      "r(11, X) :- X is round(1000 * (erf(0.5) + lgamma(5) + gamma(5))).\n"
+      "r(12, L) :- convlist(dbl, [1,2,3], L).\n"
+      "r(13, L) :- scanl(add, [1,2,3], 0, L).\n"
+      "r(14, X) :- join('-', [a, b, 1], X).\n"
+      "r(15, X) :- str2lst(abc, X).\n"
+      "r(16, yes) :- subsumes_term(f(_), f(a)), \\+ subsumes_term(f(a), f(_)).\n"
+      "r(17, E) :- T = f(A, _, A), numbervars(T, 0, E).\n"
+      "r(18, C) :- format(codes(C), \"~s\", [\"hi\"]).\n"
+      "r(19, X) :- sub_string(\"hello\", 1, 3, _, X).\n"
+      "r(20, X) :- foldl(mul3, [1,2], [3,4], [5,6], 0, X).\n"
+      "r(21, L-E-G) :- partition(cmp, [1,2,3,2], L, E, G).\n"
+      "r(22, N) :- findall(S, sub_atom('h\xc3\xa9', _, _, _, S), L), length(L, N).\n"
+      "query(r(_, _)).");
+  for (const std::string expected : {"r(1,[0-ab, 1-bc])",
+                                     "r(2,6)",
+                                     "r(3,'H\xc3\xa9LLO')",
+                                     "r(4,\"abcd\")",
+                                     "r(5,[\"\"+\"ab\", \"a\"+\"b\", \"ab\"+\"\"])",
+                                     "r(6,5)",
+                                     "r(7,[a, b, c])",
+                                     "r(8,[\"a\", \"b\", \"\", \"c\"])",
+                                     "r(9,g(1,[a, b]))",
+                                     "r(10,'f(x) and abc: 42, 3.14~')",
+                                     "r(11,27699)",
+                                     "r(12,[4, 6])",
+                                     "r(13,[1, 3, 6])",
+                                     "r(14,'a-b-1')",
+                                     "r(15,[a, b, c])",
+                                     "r(16,yes)",
+                                     "r(17,2)",
+                                     "r(18,[104, 105])",
+                                     "r(19,\"ell\")",
+                                     "r(20,63)",
+                                     "r(21,[1]-[2, 2]-[3])",
+                                     "r(22,6)"})
+    EXPECT_DOUBLE_EQ(p[expected], 1.0) << expected;
+  EXPECT_EQ(p.size(), 22u);
+  EXPECT_NE(errorOf("a :- format(\"~w ~w\", [x]). query(a).").find("not enough arguments for the directive ~w"),
+            std::string::npos);
+  EXPECT_NE(errorOf("a :- format(\"~w\", [x, y]). query(a).").find("1 argument(s) left over"), std::string::npos);
+  EXPECT_NE(errorOf("a :- format(\"~t~w\", [x]). query(a).").find("the directive ~t"), std::string::npos);
+  EXPECT_NE(errorOf("a :- format(foo(X), \"x\", []). query(a).").find("format/3: the output must be"),
+            std::string::npos);
+  EXPECT_NE(errorOf("a :- X is lgamma(0). query(a).").find("lgamma of a non-positive integer"), std::string::npos);
+}
+
 // Directives that would change the program's meaning are said, not dropped
 // silently (audit K); declarations that change nothing stay quiet.
 TEST(Library, DirectivesThatChangeMeaningAreWarnedAbout) {

@@ -106,6 +106,19 @@ Grounder::Num Grounder::evalCompound(SymbolId name, uint32_t arity, const Num* a
     if (f == "sinh") return F(std::sinh(x.value()));
     if (f == "cosh") return F(std::cosh(x.value()));
     if (f == "tanh") return F(std::tanh(x.value()));
+    // Python's math module, which ProbLog2's arithmetic exposes
+    if (f == "erf") return F(std::erf(x.value()));
+    if (f == "erfc") return F(std::erfc(x.value()));
+    if (f == "lgamma") {
+      if (x.value() <= 0 && std::floor(x.value()) == x.value())
+        fail("EvaluationError", "lgamma of a non-positive integer");
+      return F(std::lgamma(x.value()));
+    }
+    if (f == "gamma") {
+      if (x.value() <= 0 && std::floor(x.value()) == x.value())
+        fail("EvaluationError", "gamma of a non-positive integer");
+      return F(std::tgamma(x.value()));
+    }
     if (f == "float") return F(x.value());
     // as ProbLog2 (Python): integer/1 is int(), truncating; round/1 rounds
     // halves to even (round(2.5) = 2, round(3.5) = 4)

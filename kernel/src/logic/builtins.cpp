@@ -55,8 +55,9 @@ const std::vector<std::tuple<const char*, uint32_t, int>>& table() {
 }  // namespace
 
 bool isBuiltinPredicate(const std::string& name, uint32_t arity) {
-  for (const auto& [n, a, id] : table())
-    if (name == n && arity == a) return true;
+  for (const auto* t : {&table(), &textBuiltinTable()})
+    for (const auto& [n, a, id] : *t)
+      if (name == n && arity == a) return true;
   static const std::vector<std::pair<const char*, uint32_t>> control = {
       {",", 2}, {";", 2}, {"->", 2}, {"*->", 2}, {"\\+", 1}, {"not", 1}, {"true", 0}, {"fail", 0},
       {"false", 0}, {"!", 0}, {"once", 1}};
@@ -66,7 +67,8 @@ bool isBuiltinPredicate(const std::string& name, uint32_t arity) {
 }
 
 void Grounder::initBuiltins() {
-  for (const auto& [n, a, id] : table()) builtinIds_.emplace(predicateKey(st_.symbol(n), a), id);
+  for (const auto* t : {&table(), &textBuiltinTable()})
+    for (const auto& [n, a, id] : *t) builtinIds_.emplace(predicateKey(st_.symbol(n), a), id);
 }
 
 // ---- term helpers -------------------------------------------------------------
@@ -153,10 +155,18 @@ std::string Grounder::textOf(uint32_t h, const char* who) {
   }
 }
 
+int Grounder::termFromText(uint32_t target, const std::string& text, int32_t next, const Mark& m) {
+  std::vector<std::string> names;
+  TermId parsed = readTerm(st_, text, &names);
+  VarMap vm(st_.varCount(parsed), kNone);
+  return proceed(unify(target, build(parsed, vm)), next, m);
+}
+
 // ---- dispatch ---------------------------------------------------------------
 
 int Grounder::callBuiltin(uint32_t h, SymbolId name, uint32_t arity, const Goal& g) {
   const int id = builtinIds_.at(predicateKey(name, arity));
+  if (id >= kTextBuiltinBase) return callTextBuiltin(h, id, g);
   auto A = [&](uint32_t i) { return argOf(h, i); };
   const Mark m = mark();
   const int32_t next = g.next;
@@ -441,10 +451,7 @@ int Grounder::callBuiltin(uint32_t h, SymbolId name, uint32_t arity, const Goal&
     case bTermToAtom: {
       uint32_t t = deref(A(0));
       if (heap_[t].tag != REF) return proceed(unifyGT(A(1), st_.atom(show(t))), next, m);
-      std::vector<std::string> names;
-      TermId parsed = readTerm(st_, textOf(A(1), "term_to_atom/2"), &names);
-      VarMap vm(st_.varCount(parsed), kNone);
-      return proceed(unify(t, build(parsed, vm)), next, m);
+      return termFromText(t, textOf(A(1), "term_to_atom/2"), next, m);
     }
     case bLength: {
       std::vector<uint32_t> items;

@@ -25,6 +25,11 @@ using Lit = int32_t;
 /// True when name/arity is a builtin of the engine (clauses may not redefine it).
 bool isBuiltinPredicate(const std::string& name, uint32_t arity);
 
+/// The text builtins' ids start here (builtins_text.cpp), above builtins.cpp's.
+constexpr int kTextBuiltinBase = 1000;
+/// name, arity, id of each text builtin.
+const std::vector<std::tuple<const char*, uint32_t, int>>& textBuiltinTable();
+
 class Grounder {
  public:
   Grounder(TermStore& store, Database& db, const GroundingOptions& options);
@@ -111,6 +116,12 @@ class Grounder {
 
   int callUser(uint32_t h, SymbolId name, uint32_t arity, int32_t next);
   int callBuiltin(uint32_t h, SymbolId name, uint32_t arity, const Goal& g);
+  /// The text builtins (builtins_text.cpp), ids from kTextBuiltinBase.
+  int callTextBuiltin(uint32_t h, int id, const Goal& g);
+  /// format/2's text: `format` with its directives replaced by `args` (a list, or one term).
+  std::string formatText(const std::string& format, uint32_t args, const char* who);
+  /// Unifies `target` with the term that `text` reads as (term_to_atom/2, term_string/2), then continues.
+  int termFromText(uint32_t target, const std::string& text, int32_t next, const Mark& m);
 
   // ---- tables -----------------------------------------------------------
   enum class TableState : uint8_t { Evaluating, Incomplete, Complete };

@@ -93,6 +93,30 @@ foldl(G, L, A0, A) :- '$foldl'(L, G, A0, A).
 foldl(G, L1, L2, A0, A) :- '$foldl'(L1, L2, G, A0, A).
 '$foldl'([], [], _, A, A).
 '$foldl'([X|Xs], [Y|Ys], G, A0, A) :- call(G, X, Y, A0, A1), '$foldl'(Xs, Ys, G, A1, A).
+convlist(_, [], []).
+convlist(P, [A|S], [B|T]) :- call(P, A, B), convlist(P, S, T).
+convlist(P, [A|S], T) :- \+ call(P, A, _), convlist(P, S, T).
+partition(_, [], [], [], []).
+partition(P, [X|R], S, T, U) :- call(P, X, O), '$partition5'(O, X, S, T, U, S1, T1, U1), partition(P, R, S1, T1, U1).
+'$partition5'(<, X, [X|S], T, U, S, T, U).
+'$partition5'(=, X, S, [X|T], U, S, T, U).
+'$partition5'(>, X, S, T, [X|U], S, T, U).
+foldl(G, L1, L2, L3, A0, A) :- '$foldl'(L1, L2, L3, G, A0, A).
+'$foldl'([], [], [], _, A, A).
+'$foldl'([X|Xs], [Y|Ys], [Z|Zs], G, A0, A) :- call(G, X, Y, Z, A0, A1), '$foldl'(Xs, Ys, Zs, G, A1, A).
+foldl_noinit(_, [], []).
+foldl_noinit(G, [X|Xs], A) :- foldl(G, Xs, X, A).
+scanl(_, [], _, []).
+scanl(G, [X|Xs], A0, [A|As]) :- call(G, X, A0, A), scanl(G, Xs, A, As).
+scanl(_, [], [], _, []).
+scanl(G, [X|Xs], [Y|Ys], A0, [A|As]) :- call(G, X, Y, A0, A), scanl(G, Xs, Ys, A, As).
+str2lst(S, L) :- atom_chars(S, L).
+lst2str(L, S) :- concat(L, S).
+join(Sep, L, S) :- atomic_list_concat(L, Sep, S).
+subsumes_term(G, S) :- \+ \+ (term_variables(S, V1), G = S, term_variables(V1, V2), V1 == V2).
+numbervars(T, S, E) :- term_variables(T, Vs), '$numbervars'(Vs, S, E).
+'$numbervars'([], E, E).
+'$numbervars'(['$VAR'(N)|Vs], N, E) :- N1 is N + 1, '$numbervars'(Vs, N1, E).
 max_list([H|T], M) :- '$max_list'(T, H, M).
 '$max_list'([], M, M).
 '$max_list'([H|T], M0, M) :- M1 is max(M0, H), '$max_list'(T, M1, M).
