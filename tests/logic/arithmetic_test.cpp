@@ -27,7 +27,7 @@ std::string value(const std::string& expr) {
 
 bool overflows(const std::string& expr, const std::string& function) {
   const std::string text = value(expr);
-  const bool ok = text.rfind("a.pl:1:1: error: integer overflow in '" + function + "'", 0) == 0 &&
+  const bool ok = text.rfind("a.pl:1:9: error: integer overflow in '" + function + "'", 0) == 0 &&
                   text.find("(EvaluationError)") != std::string::npos;
   if (!ok) ADD_FAILURE() << expr << " gave " << text;
   return ok;

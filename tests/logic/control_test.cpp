@@ -59,7 +59,7 @@ TEST(Control, ProbabilisticOnce) {
   EXPECT_EQ(p.count("c(2)"), 0u);
   // several instances, probabilistic: the first differs from world to world
   const std::string e = errorOf("0.3::p(1). 0.6::p(2).\nc(X) :- once(p(X)).\nquery(c(_)).");
-  EXPECT_EQ(e.rfind("c.pl:2:1: error: the condition 'p(", 0), 0u) << e;
+  EXPECT_EQ(e.rfind("c.pl:2:14: error: the condition 'p(", 0), 0u) << e;  // at the condition
   EXPECT_NE(e.find("(ProbabilisticCondition)"), std::string::npos) << e;
 }
 
@@ -82,7 +82,7 @@ TEST(Control, IfThenElseWithAProbabilisticCondition) {
   EXPECT_NEAR(p["h"], 1.0, 1e-12);
   // a condition that binds variables differently in different worlds
   const std::string e = errorOf("0.3::p(1). 0.6::p(2).\nq :- (p(X) -> X == 2 ; true).\nquery(q).");
-  EXPECT_EQ(e.rfind("c.pl:2:1: error: the condition 'p(", 0), 0u) << e;
+  EXPECT_EQ(e.rfind("c.pl:2:7: error: the condition 'p(", 0), 0u) << e;
   EXPECT_NE(e.find("\\+"), std::string::npos) << e;
 }
 
@@ -91,18 +91,20 @@ TEST(Control, ACertainAnswerFirstDerivedProbabilisticallyIsNotCommittedTo) {
   // P(c) is 0.3, not 1, so the grounder must not commit to p(1)
   const std::string prog = "0.3::a.\np(X) :- a, X = 1.\np(2).\np(1).\n";
   std::string e = errorOf(prog + "c :- (p(X) -> X == 1 ; fail).\nquery(c).");
-  EXPECT_EQ(e.rfind("c.pl:5:1: error: the condition 'p(", 0), 0u) << e;
+  EXPECT_EQ(e.rfind("c.pl:5:7: error: the condition 'p(", 0), 0u) << e;
   e = errorOf(prog + "c(X) :- p(X), !.\nquery(c(_)).");
-  EXPECT_EQ(e.rfind("c.pl:5:1: error: a cut (!) after probabilistic goals", 0), 0u) << e;
+  EXPECT_EQ(e.rfind("c.pl:5:15: error: a cut (!) after probabilistic goals", 0), 0u) << e;
   // through another table too
   e = errorOf(prog + "r(X) :- p(X).\nc :- once(r(X)), X == 1.\nquery(c).");
   EXPECT_NE(e.find("(ProbabilisticCondition)"), std::string::npos) << e;
 }
 
 TEST(Control, CutAfterProbabilisticGoalsIsRefused) {
-  for (const char* text : {"0.3::a.\np :- a, !.\np.\nquery(p).", "0.3::a.\nq :- \\+ a, !, fail.\nq.\nquery(q)."}) {
+  // reported at the cut, not at the clause's start or its last goal
+  for (const auto& [text, at] : {std::pair<const char*, const char*>{"0.3::a.\np :- a, !.\np.\nquery(p).", "c.pl:2:9:"},
+                                 {"0.3::a.\nq :- \\+ a, !, fail.\nq.\nquery(q).", "c.pl:2:12:"}}) {
     const std::string e = errorOf(text);
-    EXPECT_EQ(e.rfind("c.pl:2:1: error: a cut (!) after probabilistic goals", 0), 0u) << e;
+    EXPECT_EQ(e.rfind(std::string(at) + " error: a cut (!) after probabilistic goals", 0), 0u) << e;
     EXPECT_NE(e.find("library(cut)"), std::string::npos) << e;
     EXPECT_NE(e.find("(ProbabilisticCut)"), std::string::npos) << e;
   }

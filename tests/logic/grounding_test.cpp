@@ -157,7 +157,7 @@ TEST(Grounding, UnknownClauseNamesTheClause) {
     FAIL();
   } catch (const LogicError& e) {
     EXPECT_EQ(e.kind(), "UnknownClause");
-    EXPECT_NE(std::string(e.what()).find("test.pl:2:1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("test.pl:2:9"), std::string::npos) << e.what();  // at the call
     EXPECT_NE(std::string(e.what()).find("missing/1"), std::string::npos) << e.what();
   }
 }
@@ -348,6 +348,41 @@ TEST(Grounding, RandomProgramsAgreeWithWorldEnumeration) {
       ASSERT_NEAR(got, oracle[static_cast<size_t>(d)], 1e-9) << "trial " << trial << " " << name << "\n" << text;
     }
   }
+}
+
+}  // namespace
+}  // namespace semap::logic
+
+namespace semap::logic {
+namespace {
+
+std::string groundingErrorOf(const std::string& text) {
+  Program p;
+  DiagnosticSink sink;
+  if (!p.loadString(text, sink, "g.pl")) return sink.renderToString();
+  try {
+    p.ground();
+  } catch (const LogicError& e) {
+    return e.what();
+  }
+  return "none";
+}
+
+// Errors point at the goal that raised them (audit K: column 1 of the
+// clause, or a line of the built-in library, before), a library's at the
+// user's call into it.
+TEST(Grounding, ErrorsNameTheGoalThatRaisedThem) {
+  std::string e = groundingErrorOf("b :- true,\n  X is foo + 1, X > 0.\nquery(b).");
+  EXPECT_EQ(e.rfind("g.pl:2:3: error: 'foo' is not an arithmetic function", 0), 0u) << e;
+  e = groundingErrorOf("p :- findall(X, undefined_thing(X), L), length(L, 1).\nquery(p).");
+  EXPECT_EQ(e.rfind("g.pl:1:14: error: unknown predicate 'undefined_thing/1'", 0), 0u) << e;
+  e = groundingErrorOf("n(C) :- member(X, [1]),\n    exclude(gt1, [1,2], C).\nquery(n(_)).");
+  EXPECT_EQ(e.rfind("g.pl:2:5: error: unknown predicate 'gt1/1' (inside the library's exclude/3)", 0), 0u) << e;
+  // the goal as called is matched against the goals as written
+  e = groundingErrorOf("q(1). q(2).\np :- q(X), r(X, a), r(X, b).\nr(_, a).\nr(2, b) :- missing.\nquery(p).");
+  EXPECT_EQ(e.rfind("g.pl:4:12: error: unknown predicate 'missing/0'", 0), 0u) << e;
+  e = groundingErrorOf("p :- q(1), s(2).\nq(_).\nquery(p).");
+  EXPECT_EQ(e.rfind("g.pl:1:12: error: unknown predicate 's/1'", 0), 0u) << e;
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ std::string groundingError(const std::string& text, size_t maxAnswers) {
 TEST(Limits, FindallOverAnEndlessGeneratorStopsAtTheLimit) {
   // found by fuzzing: it grew past 2.5 GB in 30 s, --max-answers or not
   const std::string m = groundingError("p(L) :- findall(X, between(1, inf, X), L).\nquery(p(_)).\n", 1000);
-  EXPECT_EQ(m.rfind("GroundingError: l.pl:1:1: error: findall/3 collected more than 1000 solutions of "
+  EXPECT_EQ(m.rfind("GroundingError: l.pl:1:17: error: findall/3 collected more than 1000 solutions of "
                     "'between(1,inf,",
                     0),
             0u)
@@ -39,7 +39,9 @@ TEST(Limits, EverLongerListsOfVariablesStopAtTheLimit) {
   // member(a, L) with L unbound tables [a|_], [_,a|_], ...; len(L, 2) tables
   // len(_, _) with lists of every length. Both ran for minutes without output.
   const std::string m = groundingError("q :- member(a, L), fail.\nquery(q).", 20000);
-  EXPECT_EQ(m.rfind("GroundingError: library:", 0), 0u) << m;
+  // at the user's call, naming the library predicate it happened in
+  EXPECT_EQ(m.rfind("GroundingError: l.pl:1:6:", 0), 0u) << m;
+  EXPECT_NE(m.find("(inside the library's member/2)"), std::string::npos) << m;
   EXPECT_NE(m.find("grounding stored more than 10000 variables"), std::string::npos) << m;
   EXPECT_NE(m.find("(predicate member/2)"), std::string::npos) << m;
   EXPECT_NE(m.find("--max-answers"), std::string::npos) << m;
@@ -87,7 +89,7 @@ TEST(Limits, AVariableIsNeverBoundToATermThatHoldsIt) {
 // Builtins that make terms keep the grounding limit and the heap's arity.
 TEST(Limits, LengthAndFunctorKeepTheLimits) {
   EXPECT_EQ(groundingError("a :- length(_, 100000000).\nquery(a).\n", 1000)
-                .rfind("GroundingError: l.pl:1:1: error: length/2 of a list of more than 1000 elements", 0),
+                .rfind("GroundingError: l.pl:1:6: error: length/2 of a list of more than 1000 elements", 0),
             0u);
   EXPECT_EQ(groundingError("a :- length(L, 500), length(L, 500).\nquery(a).\n", 1000), "none");
   EXPECT_NE(groundingError("a :- functor(_, f, 100000000).\nquery(a).\n", 1000).find("more than 65535"),

@@ -4,11 +4,13 @@
 // first-argument index.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
 #include "semap/core/diagnostics.hpp"
+#include "semap/logic/reader.hpp"
 #include "semap/logic/term.hpp"
 
 namespace semap::logic {
@@ -23,6 +25,9 @@ struct Clause {
   bool negative = false;  ///< a negative head literal (\+h :- b)
   bool library = false;
   SourceLocation location;
+  /// Where the body's subterms are written (shared by an AD's clauses), for
+  /// errors at the goal that raised them.
+  std::shared_ptr<const std::vector<TermSite>> sites;
 };
 
 /// p1::h1; ...; pn::hn :- body  (a probabilistic clause is an AD with one head).
@@ -35,6 +40,7 @@ struct AnnotatedDisjunction {
   /// local to findall/negation-like meta calls of the body).
   std::vector<uint32_t> keyVars;
   SourceLocation location;
+  std::shared_ptr<const std::vector<TermSite>> sites;
 };
 
 /// The clauses of one name/arity.

@@ -98,6 +98,7 @@ int Grounder::solve(int32_t gi) {
     if (name == st_.sTrue) return solve(g.next);
     if (name == st_.sFail || name == st_.sFalse) return -1;
     if (name == st_.sCut) {
+      if (!contexts_.empty()) contexts_.back().goal = h;
       checkCut(g.barrier);
       int r = solve(g.next);
       if (r != -1) return r;
@@ -144,6 +145,7 @@ int Grounder::solve(int32_t gi) {
     goals_.resize(gm);
     return r == static_cast<int>(b) ? -1 : r;
   }
+  if (!contexts_.empty()) contexts_.back().goal = h;  // where an error of this call is reported
   auto it = builtinIds_.find(predicateKey(name, arity));
   if (it != builtinIds_.end()) return callBuiltin(h, name, arity, g);
   return callUser(h, name, arity, g.next);

@@ -80,7 +80,9 @@ class Grounder {
   TermId groundTerm(uint32_t h);
 
   // ---- errors -----------------------------------------------------------
-  [[noreturn]] void fail(const std::string& kind, const std::string& message) const;
+  /// Throws LogicError at the goal being called (the clause's start when it
+  /// is not known; a library predicate's error at the user's call into it).
+  [[noreturn]] void fail(const std::string& kind, const std::string& message);
   std::string show(uint32_t h);
 
   // ---- solving ----------------------------------------------------------
@@ -259,6 +261,15 @@ class Grounder {
   uint64_t answerCounter_ = 0;
   uint32_t consumeFloor_ = kNone;
   const SourceLocation* where_ = nullptr;
+  /// A clause being evaluated: where it is written, its body's sites, and
+  /// the goal of it being called now (for errors at that goal).
+  struct Context {
+    const Clause* clause;
+    uint32_t goal;  ///< heap cell of the goal called last, kNone once the body is done
+  };
+  std::vector<Context> contexts_;
+  /// Where fail() reports: the goal of the innermost context the user wrote.
+  const SourceLocation* errorSite(SourceLocation& storage, std::string& note);
 
   std::vector<INode> nodes_;
   std::vector<FactInfo> facts_;

@@ -289,9 +289,11 @@ void Grounder::runClauses(uint32_t t) {
       const size_t from = lits_.size();
       const SourceLocation* saved = where_;
       where_ = &c.location;
+      contexts_.push_back(Context{&c, kNone});
       const auto cb = static_cast<uint32_t>(callbacks_.size());
       const uint64_t order = orderUncertain_;
       callbacks_.push_back([this, &vm, ci, from, call, t, order]() {
+        contexts_.back().goal = kNone;  // the body is done: what fails now is the clause's
         const Clause& cc = db_.clauses[ci];
         std::vector<Lit> lits(lits_.begin() + static_cast<long>(from), lits_.end());
         if (cc.ad >= 0) lits.push_back(choiceLiteral(cc, vm));
@@ -308,6 +310,7 @@ void Grounder::runClauses(uint32_t t) {
       }
       goals_.resize(gm);
       callbacks_.pop_back();
+      contexts_.pop_back();
       where_ = saved;
       undo(m);
       if (r == static_cast<int>(barrier)) break;  // a cut: no further clauses

@@ -266,18 +266,61 @@ TermId Grounder::groundTerm(uint32_t h) {
 
 std::string Grounder::show(uint32_t h) { return st_.str(toTerm(h)); }
 
-void Grounder::fail(const std::string& kind, const std::string& message) const {
-  if (!where_ || where_->line <= 0) throw LogicError(kind, "error: " + message + " (" + kind + ")");
+namespace {
+
+// Whether `instance` (a goal as called) is an instance of `pattern` (a term
+// as written in a clause body): variables of the pattern match anything.
+bool instanceOf(const TermStore& st, TermId pattern, TermId instance, int depth) {
+  if (st.tag(pattern) == TermTag::Var || pattern == instance || depth == 0) return true;
+  if (st.tag(pattern) != TermTag::Compound || st.tag(instance) != TermTag::Compound) return false;
+  if (st.name(pattern) != st.name(instance) || st.arity(pattern) != st.arity(instance)) return false;
+  for (uint32_t i = 0; i < st.arity(pattern); ++i)
+    if (!instanceOf(st, st.arg(pattern, i), st.arg(instance, i), depth - 1)) return false;
+  return true;
+}
+
+}  // namespace
+
+const SourceLocation* Grounder::errorSite(SourceLocation& storage, std::string& note) {
+  // an explicit location (an AD's probabilities, a query) set since the
+  // innermost clause was entered wins
+  if (contexts_.empty() || where_ != &contexts_.back().clause->location) return where_;
+  for (size_t i = contexts_.size(); i-- > 0;) {
+    const Context& c = contexts_[i];
+    if (c.clause->library) {  // report at the user's call into the library
+      note = st_.symbolName(st_.name(c.clause->head)) + "/" + std::to_string(st_.arity(c.clause->head));
+      continue;
+    }
+    if (c.goal != kNone && c.clause->sites) {
+      const TermId goal = toTerm(c.goal);
+      for (const bool goalsFirst : {true, false})
+        for (const TermSite& site : *c.clause->sites)
+          if (site.goal == goalsFirst && instanceOf(st_, site.term, goal, 12)) {
+            storage = SourceLocation{c.clause->location.file, site.line, site.column, 1};
+            return &storage;
+          }
+    }
+    return &c.clause->location;
+  }
+  return where_;
+}
+
+void Grounder::fail(const std::string& kind, const std::string& message) {
+  SourceLocation storage;
+  std::string inLibrary;
+  const SourceLocation* where = errorSite(storage, inLibrary);
+  const std::string said = inLibrary.empty() ? message : message + " (inside the library's " + inLibrary + ")";
+  if (!where || where->line <= 0) throw LogicError(kind, "error: " + said + " (" + kind + ")");
   // rendered as every other diagnostic, with the clause's line and a caret
   // when its file can be read (a world file's knowledge block stands at the
   // same lines in the program compiled from it)
   DiagnosticSink sink;
   try {
-    sink.addSource(SourceBuffer::fromFile(where_->file));
+    sink.addSource(SourceBuffer::fromFile(where->file));
   } catch (const Error&) {
     // no file behind the name (a program given as text): the location alone
   }
-  sink.error(*where_, message + " (" + kind + ")");
+  sink.error(*where, said + " (" + kind + ")");
   std::string text = sink.renderToString();
   while (!text.empty() && text.back() == '\n') text.pop_back();
   throw LogicError(kind, text);

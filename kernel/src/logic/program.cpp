@@ -271,6 +271,7 @@ struct Program::Impl {
       }
     }
     uint32_t nvars = store.varCount(t);
+    const auto sites = std::make_shared<const std::vector<TermSite>>(rc.sites);
     // annotated heads: p::h, p1::h1; p2::h2, \+h, p::\+h
     std::vector<TermId> alts;
     if (store.is(head, store.sSemicolon, 2) || store.is(head, store.sProb, 2)) {
@@ -288,6 +289,7 @@ struct Program::Impl {
       AnnotatedDisjunction ad;
       ad.body = body;
       ad.location = loc;
+      ad.sites = sites;
       std::vector<bool> negative;
       double sum = 0;
       bool sumKnown = true;
@@ -349,6 +351,7 @@ struct Program::Impl {
         c.negative = negative[i];
         c.library = library;
         c.location = loc;
+        c.sites = sites;
         push(c, library);
       }
       if (!library) source.push_back(t);
@@ -368,6 +371,7 @@ struct Program::Impl {
     c.negative = neg;
     c.library = library;
     c.location = loc;
+    c.sites = sites;
     push(c, library);
     if (!library) source.push_back(t);
   }

@@ -3,10 +3,11 @@
 
 #include "semap/logic/reader.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <unordered_map>
 
@@ -385,7 +386,7 @@ class Parser {
       : st_(store), t_(toks), i_(begin), end_(end) {}
 
   // Parses one clause ending at the End token at end_.
-  TermId clause(std::vector<std::string>& varNames) {
+  TermId clause(std::vector<std::string>& varNames, std::vector<TermSite>& sites) {
     int prec = 0;
     TermId t = parse(1200, prec);
     if (i_ < end_) {
@@ -394,6 +395,17 @@ class Parser {
       throw ParseError{k.line, k.col, "expected an operator or '.' before '" + k.text + "'"};
     }
     varNames = names_;
+    // the body's sites: those recorded after the neck (a rule), all (a directive), none (a fact)
+    const bool rule = st_.tag(t) == TermTag::Compound && st_.arity(t) == 2 &&
+                      (st_.name(t) == st_.sNeck || st_.name(t) == st_.sLeftArrow);
+    const bool directive = st_.tag(t) == TermTag::Compound && st_.arity(t) == 1 && st_.name(t) == st_.sNeck;
+    if (rule || directive) {
+      const size_t from = rule ? neckSite_ : 0;
+      sites.assign(sites_.begin() + static_cast<long>(std::min(from, sites_.size())), sites_.end());
+      std::stable_sort(sites.begin(), sites.end(), [](const TermSite& a, const TermSite& b) {
+        return std::make_pair(a.line, a.column) < std::make_pair(b.line, b.column);
+      });
+    }
     return t;
   }
 
@@ -595,6 +607,11 @@ class Parser {
                        "the clause nests deeper than " + std::to_string(kMaxNesting) +
                            " levels (brackets, arguments or operators); split it"};
     }
+    const Token& first = t_[std::min(i_, end_)];
+    auto done = [&](TermId t) {  // every parsed term is a site; the caller may mark it a goal
+      sites_.push_back(TermSite{t, first.line, first.col, false});
+      return t;
+    };
     TermId left = primary(maxPrec, prec);
     bool leftIsLess = false;
     for (;;) {
@@ -605,10 +622,10 @@ class Parser {
           const Token& k = cur();
           throw ParseError{k.line, k.col, "expected binary operator before '" + k.text + "'"};
         }
-        return left;
+        return done(left);
       }
       int p = op->priority;
-      if (p > maxPrec) return left;
+      if (p > maxPrec) return done(left);
       int lp = op->type == OpType::YFX ? p : p - 1;
       int rp = op->type == OpType::XFY ? p : p - 1;
       const Token& opTok = cur();
@@ -627,8 +644,13 @@ class Parser {
         throw ParseError{opTok.line, opTok.col, "operator priority clash at '" + name + "'"};
       }
       ++i_;
+      const bool control = name == "," || name == ";" || name == "->" || name == "*->" || name == "|";
+      const bool neck = name == ":-" || name == "<-";
+      if (control) sites_.push_back(TermSite{left, first.line, first.col, true});
+      if (neck) neckSite_ = sites_.size();
       int rprec;
       TermId right = parse(rp, rprec);
+      if (control || neck) sites_.back().goal = true;  // the right operand's own site, pushed last
       SymbolId sym = name == "|" ? st_.sSemicolon : st_.symbol(name);
       TermId a[2] = {left, right};
       left = st_.compound(sym, a, 2);
@@ -644,6 +666,8 @@ class Parser {
   size_t i_, end_;
   std::vector<std::string> names_;
   std::unordered_map<std::string, uint32_t> vars_;
+  std::vector<TermSite> sites_;
+  size_t neckSite_ = 0;  ///< sites_ before the body of a rule
 };
 
 // Checks bracket balance of tokens [begin, end); throws the first problem.
@@ -686,7 +710,7 @@ std::vector<ReadClause> readProgram(TermStore& store, const std::shared_ptr<cons
       checkBrackets(toks, start, end);
       Parser parser(store, toks, start, end);
       ReadClause rc;
-      rc.term = parser.clause(rc.variables);
+      rc.term = parser.clause(rc.variables, rc.sites);
       if (toks[end].kind == Tok::Eof && !lexError) {
         const Token& k = toks[end];
         throw ParseError{k.line, k.col, "incomplete statement: the clause has no final '.'"};

@@ -14,11 +14,21 @@
 
 namespace semap::logic {
 
+/// Where a subterm of a clause's body is written: hash-consed terms carry no
+/// positions, so the reader lists them beside the clause, for errors that
+/// point at the goal that raised them instead of the clause's first column.
+struct TermSite {
+  TermId term = 0;
+  int line = 0, column = 0;
+  bool goal = false;  ///< an operand of `,` `;` `->` `*->` `|` or the body itself: a goal, not an argument
+};
+
 /// One clause as read: a stored term whose variables are numbered 0..n-1.
 struct ReadClause {
   TermId term = 0;
   SourceLocation location;              ///< where the clause starts
   std::vector<std::string> variables;   ///< names of variables 0..n-1 ("_" for anonymous)
+  std::vector<TermSite> sites;          ///< the body's subterms (after `:-`; all of a directive), in source order
 };
 
 /// Reads every clause of `source` into `store`; problems go to `sink`
