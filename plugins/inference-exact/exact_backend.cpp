@@ -293,12 +293,12 @@ std::vector<Literal> ExactBackend::usedEvidence(const std::vector<EvidenceItem>&
   return evidenceKey(used);
 }
 
-ModelError ExactBackend::impossibleEvidence(const std::vector<Literal>& key) const {
+ImpossibleEvidence ExactBackend::impossibleEvidence(const std::vector<Literal>& key) const {
   std::ostringstream os;
   os << "exact inference: the evidence has probability 0 (";
   for (size_t i = 0; i < key.size(); ++i) os << (i ? ", " : "") << literalName(key[i]);
   os << ")";
-  return ModelError(os.str());
+  return ImpossibleEvidence(os.str());
 }
 
 InferenceResult ExactBackend::marginals(const std::vector<EvidenceItem>& evidence, bool useProgramEvidence) {

@@ -58,7 +58,7 @@ class ExactBackend : public InferenceBackend, public ExplanationBackend {
   std::vector<logic::Literal> usedEvidence(const std::vector<logic::EvidenceItem>& evidence,
                                            bool useProgramEvidence) const;
   /// The ModelError for evidence of probability 0, naming its literals.
-  ModelError impossibleEvidence(const std::vector<logic::Literal>& key) const;
+  ImpossibleEvidence impossibleEvidence(const std::vector<logic::Literal>& key) const;
   std::string literalName(logic::Literal l) const;
 
   logic::GroundProgram program_;

@@ -255,8 +255,9 @@ InferenceResult SamplingBackend::estimate(const std::vector<EvidenceItem>& evide
   const bool weighting = method == "auto" || method == "weighting";
 
   auto impossible = [&]() {
-    return ModelError("sampling inference: the evidence has probability 0 (it contradicts itself or a fact of "
-                      "probability 0 or 1)");
+    return ImpossibleEvidence(
+        "sampling inference: the evidence has probability 0 (it contradicts itself or a fact of "
+        "probability 0 or 1)");
   };
 
   // ---- evidence: clamp what it decides, keep the rest as constraints ----

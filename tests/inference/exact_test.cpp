@@ -153,9 +153,11 @@ TEST(Exact, ZeroProbabilityEvidenceIsAModelError) {
   gp.queries = {Query{"b", b}};
   auto ex = makeExact();
   ex.prepare(gp);
-  EXPECT_THROW(ex.marginals({EvidenceItem{a, true}}), ModelError);
-  EXPECT_THROW(ex.marginals({EvidenceItem{b, true}, EvidenceItem{b, false}}), ModelError);
-  EXPECT_THROW(ex.marginals({EvidenceItem{GroundProgram::trueLiteral(), false}}), ModelError);
+  // the subclass that lets `semap prob` point at the evidence clauses
+  EXPECT_THROW(ex.marginals({EvidenceItem{a, true}}), semap::ImpossibleEvidence);
+  EXPECT_THROW(ex.marginals({EvidenceItem{b, true}, EvidenceItem{b, false}}), semap::ImpossibleEvidence);
+  EXPECT_THROW(ex.marginals({EvidenceItem{GroundProgram::trueLiteral(), false}}), semap::ImpossibleEvidence);
+  EXPECT_THROW(ex.mostProbableExplanation({EvidenceItem{a, true}}), semap::ImpossibleEvidence);
   EXPECT_NEAR(ex.marginals({EvidenceItem{a, false}}).marginals[0].probability, 0.5, 1e-15);
 }
 

@@ -276,6 +276,23 @@ TEST(Cli, ProbMpeAndSampleFollowProbLog) {
   EXPECT_THAT(impossible.out, HasSubstr("0 of 1000000 drawn worlds satisfied the evidence"));
 }
 
+// Evidence of probability 0 is said at the evidence clauses, with ProbLog2's
+// class, whichever backend finds it (audit K: no location before).
+TEST(Cli, ImpossibleEvidenceIsSaidWhereItIsWritten) {
+  semap::test::PluginFolder folder;
+  const std::filesystem::path program = folder.dir / "contra.pl";
+  { std::ofstream(program) << "0.3::a.\nevidence(a).\nevidence(a, false).\nquery(a).\n"; }
+  for (const std::string how : {"--backend exact", "--backend sampling", "--mpe"}) {
+    CliRun r = shell("SEMAP_PLUGIN_PATH='" SEMAP_PLUGIN_DIR "' '" SEMAP_CLI "' prob '" + program.string() + "' " + how +
+                     " 2>&1");
+    EXPECT_EQ(r.rc, 1) << how << r.out;
+    EXPECT_THAT(r.out, HasSubstr("contra.pl:2:1: error: plugin '")) << how;
+    EXPECT_THAT(r.out, HasSubstr("the evidence has probability 0")) << how;
+    EXPECT_THAT(r.out, HasSubstr("(InconsistentEvidenceError)")) << how;
+    EXPECT_THAT(r.out, HasSubstr("contra.pl:3:1: note: evidence given here")) << how;
+  }
+}
+
 namespace {
 
 std::string slurp(const std::filesystem::path& file) {

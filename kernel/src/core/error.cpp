@@ -9,6 +9,7 @@ InputError::~InputError() = default;
 PluginError::~PluginError() = default;
 ModelError::~ModelError() = default;
 PrecisionError::~PrecisionError() = default;
+ImpossibleEvidence::~ImpossibleEvidence() = default;
 Interrupted::~Interrupted() = default;
 
 }  // namespace semap

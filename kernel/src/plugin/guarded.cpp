@@ -70,6 +70,8 @@ auto guarded(const std::string& plugin, const char* call, F&& f) -> decltype(f()
     throw InputError(e.what());
   } catch (const PrecisionError& e) {
     throw PrecisionError(naming(plugin, e.what()));
+  } catch (const ImpossibleEvidence& e) {
+    throw ImpossibleEvidence(naming(plugin, e.what()));
   } catch (const ModelError& e) {
     throw ModelError(naming(plugin, e.what()));
   } catch (const Error& e) {

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "commands.hpp"
@@ -129,6 +130,30 @@ void printSamples(const ProbOptions& po, const GlobalOptions& options, const log
   }
 }
 
+// P(evidence) = 0 from the backend: said at the program's evidence clauses,
+// as ProbLog2's InconsistentEvidenceError (the backend knows literals, not lines)
+[[noreturn]] void sayWhereTheEvidenceIs(const logic::Program& program, const ImpossibleEvidence& e) {
+  std::vector<logic::Program::Mention> evidence;
+  for (const auto& m : program.mentions())
+    if (m.directive == "evidence") evidence.push_back(m);
+  if (evidence.empty()) throw e;  // evidence passed in another way: nothing to point at
+  DiagnosticSink sink;
+  std::set<std::string> files;
+  for (const auto& m : evidence)
+    if (files.insert(m.location.file).second) {
+      try {
+        sink.addSource(SourceBuffer::fromFile(m.location.file));
+      } catch (const Error&) {
+        // the location alone
+      }
+    }
+  sink.error(evidence.front().location, std::string(e.what()) + " (InconsistentEvidenceError)");
+  for (size_t i = 1; i < evidence.size(); ++i) sink.note(evidence[i].location, "evidence given here");
+  std::string text = sink.renderToString();
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  throw logic::LogicError("InconsistentEvidenceError", text);
+}
+
 void runProb(const ProbOptions& po, const GlobalOptions& options) {
   logic::Program program;
   DiagnosticSink sink;
@@ -180,7 +205,11 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
   }
   backend->configure(params);
   if (po.mpe) {
-    printExplanation(po, config.inference.name, gp, *backend);
+    try {
+      printExplanation(po, config.inference.name, gp, *backend);
+    } catch (const ImpossibleEvidence& e) {
+      sayWhereTheEvidenceIs(program, e);
+    }
     if (po.stats) printGroundingStats();
     return;
   }
@@ -189,7 +218,12 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
     announceSeed(options);
     backend->setSeed(options.seed);
   }
-  InferenceResult r = logic::evaluate(gp, *backend);
+  InferenceResult r;
+  try {
+    r = logic::evaluate(gp, *backend);
+  } catch (const ImpossibleEvidence& e) {
+    sayWhereTheEvidenceIs(program, e);
+  }
   if (po.json) {
     nlohmann::json j;
     j["file"] = po.file;

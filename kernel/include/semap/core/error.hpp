@@ -69,6 +69,16 @@ class SEMAP_ERROR_VISIBLE PrecisionError : public ModelError {
   ~PrecisionError() override;
 };
 
+/// The evidence has probability 0: it contradicts itself or the program
+/// (ProbLog2's InconsistentEvidenceError). Inference backends throw it so
+/// that a caller can say where the evidence is written; one that throws a
+/// plain ModelError instead is still understood, with less to say.
+class SEMAP_ERROR_VISIBLE ImpossibleEvidence : public ModelError {
+ public:
+  using ModelError::ModelError;
+  ~ImpossibleEvidence() override;
+};
+
 /// Work stopped by its caller's limit (a time limit, a cancel flag) before it
 /// had any result to return, e.g. a solver's set-up on a very large model.
 /// Meant to be caught by the code that set the limit (a solver returns its
