@@ -220,6 +220,36 @@ TEST(Library, TextApplyAndMathPredicates) {
   EXPECT_NE(errorOf("a :- X is lgamma(0). query(a).").find("lgamma of a non-positive integer"), std::string::npos);
 }
 
+// What audit L found against SWI-Prolog: ~w does not quote, split_string/4
+// strips the whole string first, [] is the empty text where a list is
+// expected, ~Nd places a decimal point, atom_codes/2 and friends go by code
+// points, join/3 writes compound terms.
+TEST(Library, TextPredicatesAgreeWithSwiProlog) {
+  auto p = probabilities(
+      "r(1, A) :- format(atom(A), \"~w-~w-~p ~q\", ['hello world', \"str\", 'B', 'B']).\n"
+      "r(2, L) :- split_string(\"  a b  \", \" \", \" \", L).\n"
+      "r(3, L) :- split_string(\"/home//jan\", \"/\", \"\", L).\n"
+      "r(4, L) :- split_string(\"  \", \" \", \" \", L).\n"
+      "r(5, S) :- string_chars(S, []).\n"
+      "r(6, A) :- atom_codes(A, []).\n"
+      "r(7, N) :- string_length([], N).\n"
+      "r(8, A) :- format(atom(A), \"~2d ~2d ~D\", [1234, -5, 1234567]).\n"
+      "r(9, L) :- atom_codes('\xc3\xa9', L).\n"
+      "r(10, A) :- atom_codes(A, [104, 233]), atom_length(A, 2).\n"
+      "r(11, C) :- char_code('\xc3\xa9', C).\n"
+      "r(12, S) :- join('-', [a, f(x), 1], S).\n"
+      "r(13, N) :- str2lst('h\xc3\xa9llo', L), length(L, N).\n"
+      "r(14, ok) :- forall(member(T, [a - -1, 1 + -2.5, f((p :- q)), g((a ; b), (c -> d))]),\n"
+      "                    (term_to_atom(T, A), term_to_atom(T2, A), T2 == T)).\n"
+      "query(r(_, _)).");
+  for (const std::string expected :
+       {"r(1,'hello world-str-B \\'B\\'')", "r(2,[\"a\", \"b\"])", "r(3,[\"\", \"home\", \"\", \"jan\"])",
+        "r(4,[\"\"])", "r(5,\"\")", "r(6,'')", "r(7,0)", "r(8,'12.34 -0.05 1,234,567')", "r(9,[233])",
+        "r(10,h\xc3\xa9)", "r(11,233)", "r(12,'a-f(x)-1')", "r(13,5)", "r(14,ok)"})
+    EXPECT_DOUBLE_EQ(p[expected], 1.0) << expected;
+  EXPECT_EQ(p.size(), 14u);
+}
+
 // Directives that would change the program's meaning are said, not dropped
 // silently (audit K); declarations that change nothing stay quiet.
 TEST(Library, DirectivesThatChangeMeaningAreWarnedAbout) {

@@ -372,17 +372,32 @@ std::string groundingErrorOf(const std::string& text) {
 // clause, or a line of the built-in library, before), a library's at the
 // user's call into it.
 TEST(Grounding, ErrorsNameTheGoalThatRaisedThem) {
-  std::string e = groundingErrorOf("b :- true,\n  X is foo + 1, X > 0.\nquery(b).");
-  EXPECT_EQ(e.rfind("g.pl:2:3: error: 'foo' is not an arithmetic function", 0), 0u) << e;
-  e = groundingErrorOf("p :- findall(X, undefined_thing(X), L), length(L, 1).\nquery(p).");
-  EXPECT_EQ(e.rfind("g.pl:1:14: error: unknown predicate 'undefined_thing/1'", 0), 0u) << e;
-  e = groundingErrorOf("n(C) :- member(X, [1]),\n    exclude(gt1, [1,2], C).\nquery(n(_)).");
-  EXPECT_EQ(e.rfind("g.pl:2:5: error: unknown predicate 'gt1/1' (inside the library's exclude/3)", 0), 0u) << e;
-  // the goal as called is matched against the goals as written
-  e = groundingErrorOf("q(1). q(2).\np :- q(X), r(X, a), r(X, b).\nr(_, a).\nr(2, b) :- missing.\nquery(p).");
-  EXPECT_EQ(e.rfind("g.pl:4:12: error: unknown predicate 'missing/0'", 0), 0u) << e;
-  e = groundingErrorOf("p :- q(1), s(2).\nq(_).\nquery(p).");
-  EXPECT_EQ(e.rfind("g.pl:1:12: error: unknown predicate 's/1'", 0), 0u) << e;
+  const std::vector<std::pair<const char*, const char*>> cases = {
+      {"b :- true,\n  X is foo + 1, X > 0.\nquery(b).", "g.pl:2:3: error: 'foo' is not an arithmetic function"},
+      {"p :- findall(X, undefined_thing(X), L), length(L, 1).\nquery(p).",
+       "g.pl:1:17: error: unknown predicate 'undefined_thing/1'"},
+      {"n(C) :- member(X, [1]),\n    exclude(gt1, [1,2], C).\nquery(n(_)).",
+       "g.pl:2:5: error: unknown predicate 'gt1/1' (inside the library's exclude/3)"},
+      // the goal as called is matched against the goals as written
+      {"q(1). q(2).\np :- q(X), r(X, a), r(X, b).\nr(_, a).\nr(2, b) :- missing.\nquery(p).",
+       "g.pl:4:12: error: unknown predicate 'missing/0'"},
+      {"p :- q(1), s(2).\nq(_).\nquery(p).", "g.pl:1:12: error: unknown predicate 's/1'"},
+      // a written goal more general than the one called is not it (audit L)
+      {"q :- X = 1, Y is X + 1, Z is W + 1.\nquery(q).", "g.pl:1:25: error: arithmetic on an unbound variable"},
+      // call/N makes a goal nobody wrote: the call is named, not its argument
+      {"q(R) :- X = 1, call(undefined_pred, X, R).\nquery(q(_)).",
+       "g.pl:1:16: error: unknown predicate 'undefined_pred/2'"},
+      // the goals inside \+ and findall/3 are goals
+      {"q :- \\+ missing(1).\nquery(q).", "g.pl:1:9: error: unknown predicate 'missing/1'"},
+      {"q :- findall(X, (member(X, [1]), bad(X)), L).\nquery(q).", "g.pl:1:34: error: unknown predicate 'bad/1'"},
+      // an unreadable term_string/2 text is a SyntaxError at the call
+      {"r(T) :- term_string(T, \"f(\").\nquery(r(_)).",
+       "g.pl:1:9: error: cannot read 'f(' as a term: unmatched character '('"},
+  };
+  for (const auto& [program, expected] : cases) {
+    const std::string e = groundingErrorOf(program);
+    EXPECT_EQ(e.rfind(expected, 0), 0u) << program << "\n" << e;
+  }
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ std::string groundingError(const std::string& text, size_t maxAnswers) {
 TEST(Limits, FindallOverAnEndlessGeneratorStopsAtTheLimit) {
   // found by fuzzing: it grew past 2.5 GB in 30 s, --max-answers or not
   const std::string m = groundingError("p(L) :- findall(X, between(1, inf, X), L).\nquery(p(_)).\n", 1000);
-  EXPECT_EQ(m.rfind("GroundingError: l.pl:1:17: error: findall/3 collected more than 1000 solutions of "
+  EXPECT_EQ(m.rfind("GroundingError: l.pl:1:20: error: findall/3 collected more than 1000 solutions of "
                     "'between(1,inf,",
                     0),
             0u)

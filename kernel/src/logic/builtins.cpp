@@ -144,8 +144,14 @@ std::string Grounder::textOf(uint32_t h, const char* who) {
         std::string s;
         for (uint32_t it : items) {
           TermId x = groundTerm(it);
-          if (st_.tag(x) == TermTag::Int) s += static_cast<char>(st_.intValue(x));
-          else if (st_.tag(x) == TermTag::Atom) s += st_.symbolName(st_.name(x));
+          if (st_.tag(x) == TermTag::Int) {
+            const std::string ch = utf8Encode(st_.intValue(x));
+            if (ch.empty())
+              fail("RepresentationError",
+                   std::string(who) + ": " + std::to_string(st_.intValue(x)) + " is not a character code");
+            s += ch;
+          } else if (st_.tag(x) == TermTag::Atom)
+            s += st_.symbolName(st_.name(x));
           else fail("TypeError", std::string(who) + ": not text: " + st_.str(t));
         }
         return s;
@@ -157,7 +163,17 @@ std::string Grounder::textOf(uint32_t h, const char* who) {
 
 int Grounder::termFromText(uint32_t target, const std::string& text, int32_t next, const Mark& m) {
   std::vector<std::string> names;
-  TermId parsed = readTerm(st_, text, &names);
+  TermId parsed = 0;
+  try {
+    parsed = readTerm(st_, text, &names);
+  } catch (const Error& e) {
+    // "<term>:1:4: error: ..." names no file: say it at the call instead
+    std::string why = e.what();
+    const size_t colon = why.find("error: ");
+    if (colon != std::string::npos) why = why.substr(colon + 7);
+    why = why.substr(0, why.find('\n'));
+    fail("SyntaxError", "cannot read '" + text + "' as a term: " + why);
+  }
   VarMap vm(st_.varCount(parsed), kNone);
   return proceed(unify(target, build(parsed, vm)), next, m);
 }
@@ -366,15 +382,19 @@ int Grounder::callBuiltin(uint32_t h, SymbolId name, uint32_t arity, const Goal&
     case bNumberChars: {
       const bool chars = id == bAtomChars || id == bNumberChars;
       const bool number = id == bNumberCodes || id == bNumberChars;
+      const char* who = id == bAtomCodes     ? "atom_codes/2"
+                        : id == bAtomChars   ? "atom_chars/2"
+                        : id == bNumberCodes ? "number_codes/2"
+                                             : "number_chars/2";
       uint32_t a = deref(A(0));
       if (heap_[a].tag != REF) {
-        std::string s = textOf(a, "atom_codes/2");
+        std::string s = textOf(a, who);
         std::vector<uint32_t> items;
-        for (unsigned char c : s)
-          items.push_back(chars ? newGT(st_.atom(std::string(1, static_cast<char>(c)))) : newGT(st_.integer(c)));
+        for (const std::string& cp : codePoints(s))  // by code points, as atom_length/2 counts
+          items.push_back(chars ? newGT(st_.atom(cp)) : newGT(st_.integer(codeOf(cp))));
         return proceed(unify(A(1), makeList(items)), next, m);
       }
-      std::string s = textOf(A(1), "atom_codes/2");
+      std::string s = listText(A(1), who);
       TermId v;
       if (number) {
         try {
@@ -391,11 +411,15 @@ int Grounder::callBuiltin(uint32_t h, SymbolId name, uint32_t arity, const Goal&
     case bCharCode: {
       uint32_t a = deref(A(0));
       if (heap_[a].tag != REF) {
-        std::string s = textOf(a, "char_code/2");
-        return proceed(!s.empty() && unifyGT(A(1), st_.integer(static_cast<unsigned char>(s[0]))), next, m);
+        const std::vector<std::string> cps = codePoints(textOf(a, "char_code/2"));
+        if (cps.size() != 1) fail("TypeError", "char_code/2: '" + textOf(a, "char_code/2") + "' is not one character");
+        return proceed(unifyGT(A(1), st_.integer(codeOf(cps[0]))), next, m);
       }
       Num c = eval(A(1));
-      return proceed(unifyGT(a, st_.atom(std::string(1, static_cast<char>(c.i)))), next, m);
+      const std::string ch = c.isInt ? utf8Encode(c.i) : std::string();
+      if (ch.empty())
+        fail("RepresentationError", "char_code/2: " + formatFloat(c.value()) + " is not a character code");
+      return proceed(unifyGT(a, st_.atom(ch)), next, m);
     }
     case bAtomLength: {
       std::string s = textOf(A(0), "atom_length/2");
@@ -450,7 +474,7 @@ int Grounder::callBuiltin(uint32_t h, SymbolId name, uint32_t arity, const Goal&
     }
     case bTermToAtom: {
       uint32_t t = deref(A(0));
-      if (heap_[t].tag != REF) return proceed(unifyGT(A(1), st_.atom(show(t))), next, m);
+      if (heap_[t].tag != REF) return proceed(unifyGT(A(1), st_.atom(st_.readable(toTerm(t)))), next, m);
       return termFromText(t, textOf(A(1), "term_to_atom/2"), next, m);
     }
     case bLength: {

@@ -37,30 +37,10 @@ enum T : int {
   tFormat3,
 };
 
-// the code points of s, each as its UTF-8 bytes (a stray byte on its own)
-std::vector<std::string> codePoints(const std::string& s) {
-  std::vector<std::string> out;
-  for (size_t i = 0; i < s.size();) {
-    const size_t n = std::max<size_t>(1, utf8SequenceAt(s, i));
-    out.push_back(s.substr(i, n));
-    i += n;
-  }
-  return out;
-}
-
 std::string join(const std::vector<std::string>& cps, size_t from, size_t count) {
   std::string s;
   for (size_t i = from; i < from + count; ++i) s += cps[i];
   return s;
-}
-
-// the code point that a UTF-8 sequence encodes (its first byte for a stray one)
-int64_t codeOf(const std::string& cp) {
-  const auto b = [&](size_t i) { return static_cast<unsigned char>(cp[i]); };
-  if (cp.size() == 1) return b(0);
-  if (cp.size() == 2) return (b(0) & 0x1F) << 6 | (b(1) & 0x3F);
-  if (cp.size() == 3) return (b(0) & 0x0F) << 12 | (b(1) & 0x3F) << 6 | (b(2) & 0x3F);
-  return static_cast<int64_t>(b(0) & 0x07) << 18 | (b(1) & 0x3F) << 12 | (b(2) & 0x3F) << 6 | (b(3) & 0x3F);
 }
 
 std::string caseConverted(std::string s, bool upper) {
@@ -70,6 +50,51 @@ std::string caseConverted(std::string s, bool upper) {
 }
 
 }  // namespace
+
+std::vector<std::string> codePoints(const std::string& text) {
+  std::vector<std::string> out;
+  for (size_t i = 0; i < text.size();) {
+    const size_t n = std::max<size_t>(1, utf8SequenceAt(text, i));
+    out.push_back(text.substr(i, n));
+    i += n;
+  }
+  return out;
+}
+
+int64_t codeOf(const std::string& cp) {
+  const auto b = [&](size_t i) { return static_cast<int64_t>(static_cast<unsigned char>(cp[i])); };
+  if (cp.size() == 2) return (b(0) & 0x1F) << 6 | (b(1) & 0x3F);
+  if (cp.size() == 3) return (b(0) & 0x0F) << 12 | (b(1) & 0x3F) << 6 | (b(2) & 0x3F);
+  if (cp.size() == 4) return (b(0) & 0x07) << 18 | (b(1) & 0x3F) << 12 | (b(2) & 0x3F) << 6 | (b(3) & 0x3F);
+  return cp.empty() ? 0 : b(0);
+}
+
+std::string utf8Encode(int64_t c) {
+  std::string out;
+  if (c < 0 || c > 0x10FFFF || (c >= 0xD800 && c <= 0xDFFF)) return out;
+  if (c < 0x80) {
+    out += static_cast<char>(c);
+  } else if (c < 0x800) {
+    out += static_cast<char>(0xC0 | (c >> 6));
+    out += static_cast<char>(0x80 | (c & 0x3F));
+  } else if (c < 0x10000) {
+    out += static_cast<char>(0xE0 | (c >> 12));
+    out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (c & 0x3F));
+  } else {
+    out += static_cast<char>(0xF0 | (c >> 18));
+    out += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
+    out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (c & 0x3F));
+  }
+  return out;
+}
+
+std::string Grounder::listText(uint32_t h, const char* who) {
+  const uint32_t d = deref(h);
+  if (heap_[d].tag == GT && heap_[d].a == st_.nil()) return "";
+  return textOf(d, who);
+}
 
 const std::vector<std::tuple<const char*, uint32_t, int>>& textBuiltinTable() {
   static const std::vector<std::tuple<const char*, uint32_t, int>> t = {
@@ -131,7 +156,9 @@ std::string Grounder::formatText(const std::string& format, uint32_t argsTerm, c
         out.append(static_cast<size_t>(count < 0 ? 1 : count), '\n');
         break;
       case 'w':
-      case 'p':
+      case 'p':  // unquoted, as SWI-Prolog's ~w and ~p
+        out += showText(take(d));
+        break;
       case 'q':
         out += show(take(d));
         break;
@@ -141,10 +168,18 @@ std::string Grounder::formatText(const std::string& format, uint32_t argsTerm, c
       case 's':
         out += textOf(take(d), who);
         break;
-      case 'd': {
+      case 'd':
+      case 'D': {
+        // ~Nd: a decimal point N digits from the right; ~D: groups of three digits
         const Num n = eval(take(d));
-        if (!n.isInt) fail("FormatError", std::string(who) + ": ~d needs an integer");
-        out += std::to_string(n.i);
+        if (!n.isInt) fail("FormatError", std::string(who) + ": ~" + std::string(1, d) + " needs an integer");
+        std::string digits = std::to_string(n.i < 0 ? 0 - static_cast<uint64_t>(n.i) : static_cast<uint64_t>(n.i));
+        const size_t decimals = count < 0 ? 0 : static_cast<size_t>(count);
+        if (digits.size() <= decimals) digits.insert(0, decimals + 1 - digits.size(), '0');
+        std::string whole = digits.substr(0, digits.size() - decimals);
+        if (d == 'D')
+          for (size_t at = whole.size(); at > 3; at -= 3) whole.insert(at - 3, ",");
+        out += (n.i < 0 ? "-" : "") + whole + (decimals ? "." + digits.substr(digits.size() - decimals) : "");
         break;
       }
       case 'e':
@@ -159,7 +194,7 @@ std::string Grounder::formatText(const std::string& format, uint32_t argsTerm, c
       }
       default:
         fail("FormatError", std::string(who) + ": the directive ~" + std::string(1, d) + " in '" + format +
-                                "' is not supported (~w ~p ~q ~a ~s ~d ~e ~f ~g ~n ~~ are)");
+                                "' is not supported (~w ~p ~q ~a ~s ~d ~D ~e ~f ~g ~n ~~ are)");
     }
   }
   if (next < args.size())
@@ -228,7 +263,8 @@ int Grounder::callTextBuiltin(uint32_t h, int id, const Goal& g) {
     case tStringUpper:
     case tStringLower: {
       const bool upper = id == tUpcaseAtom || id == tStringUpper;
-      return proceed(unifyGT(A(1), text(caseConverted(textOf(A(0), "upcase_atom/2"), upper))), next, m);
+      static const char* const names[] = {"upcase_atom/2", "downcase_atom/2", "string_upper/2", "string_lower/2"};
+      return proceed(unifyGT(A(1), text(caseConverted(textOf(A(0), names[id - tUpcaseAtom]), upper))), next, m);
     }
     case tStringConcat: {
       if (bound(A(0)) && bound(A(1)))
@@ -247,21 +283,23 @@ int Grounder::callTextBuiltin(uint32_t h, int id, const Goal& g) {
     }
     case tStringLength:
       return proceed(
-          unifyGT(A(1), st_.integer(static_cast<int64_t>(codePoints(textOf(A(0), "string_length/2")).size()))), next,
+          unifyGT(A(1), st_.integer(static_cast<int64_t>(codePoints(listText(A(0), "string_length/2")).size()))), next,
           m);
     case tStringChars:
     case tStringCodes: {
       if (bound(A(0))) {
         std::vector<uint32_t> items;
-        for (const std::string& cp : codePoints(textOf(A(0), "string_chars/2")))
+        for (const std::string& cp :
+             codePoints(listText(A(0), id == tStringChars ? "string_chars/2" : "string_codes/2")))
           items.push_back(newGT(id == tStringChars ? st_.atom(cp) : st_.integer(codeOf(cp))));
         return proceed(unify(A(1), makeList(items)), next, m);
       }
-      return proceed(unifyGT(A(0), st_.string(textOf(A(1), "string_chars/2"))), next, m);
+      return proceed(
+          unifyGT(A(0), st_.string(listText(A(1), id == tStringChars ? "string_chars/2" : "string_codes/2"))), next, m);
     }
     case tStringToAtom:
-      if (bound(A(0))) return proceed(unifyGT(A(1), st_.atom(textOf(A(0), "string_to_atom/2"))), next, m);
-      return proceed(unifyGT(A(0), st_.string(textOf(A(1), "string_to_atom/2"))), next, m);
+      if (bound(A(0))) return proceed(unifyGT(A(1), st_.atom(listText(A(0), "string_to_atom/2"))), next, m);
+      return proceed(unifyGT(A(0), st_.string(listText(A(1), "string_to_atom/2"))), next, m);
     case tSplitString: {
       // split_string(+String, +SepChars, +PadChars, -SubStrings), as SWI-Prolog
       const std::vector<std::string> cps = codePoints(textOf(A(0), "split_string/4"));
@@ -270,8 +308,14 @@ int Grounder::callTextBuiltin(uint32_t h, int id, const Goal& g) {
       auto in = [](const std::vector<std::string>& set, const std::string& cp) {
         return std::find(set.begin(), set.end(), cp) != set.end();
       };
+      // SWI-Prolog: the pad characters are stripped from the whole string,
+      // then it is split at each separator, then each field is stripped
+      size_t lo0 = 0, hi0 = cps.size();
+      while (lo0 < hi0 && in(pads, cps[lo0])) ++lo0;
+      while (hi0 > lo0 && in(pads, cps[hi0 - 1])) --hi0;
       std::vector<std::vector<std::string>> fields(1);
-      for (const std::string& cp : cps) {
+      for (size_t c = lo0; c < hi0; ++c) {
+        const std::string& cp = cps[c];
         if (in(seps, cp))
           fields.emplace_back();
         else
@@ -287,7 +331,7 @@ int Grounder::callTextBuiltin(uint32_t h, int id, const Goal& g) {
       return proceed(unify(A(3), makeList(items)), next, m);
     }
     case tTermString: {
-      if (bound(A(0))) return proceed(unifyGT(A(1), st_.string(show(A(0)))), next, m);
+      if (bound(A(0))) return proceed(unifyGT(A(1), st_.string(st_.readable(toTerm(A(0))))), next, m);
       return termFromText(A(0), textOf(A(1), "term_string/2"), next, m);
     }
     case tFormat1:

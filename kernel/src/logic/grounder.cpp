@@ -98,7 +98,7 @@ int Grounder::solve(int32_t gi) {
     if (name == st_.sTrue) return solve(g.next);
     if (name == st_.sFail || name == st_.sFalse) return -1;
     if (name == st_.sCut) {
-      if (!contexts_.empty()) contexts_.back().goal = h;
+      if (!contexts_.empty()) contexts_.back().called(h);
       checkCut(g.barrier);
       int r = solve(g.next);
       if (r != -1) return r;
@@ -127,6 +127,7 @@ int Grounder::solve(int32_t gi) {
   if (name == sOnce_ && arity == 1)  // once(G) is (G -> true ; fail)
     return ifThenElse(argOf(h, 0), newGT(st_.trueAtom()), newGT(st_.atom(st_.sFail)), g.barrier, g.next);
   if (name == sCallN_ && arity >= 1) {
+    if (!contexts_.empty()) contexts_.back().called(h);
     uint32_t goal = deref(argOf(h, 0));
     if (arity > 1) {
       SymbolId gn;
@@ -145,7 +146,7 @@ int Grounder::solve(int32_t gi) {
     goals_.resize(gm);
     return r == static_cast<int>(b) ? -1 : r;
   }
-  if (!contexts_.empty()) contexts_.back().goal = h;  // where an error of this call is reported
+  if (!contexts_.empty()) contexts_.back().called(h);  // where an error of this call is reported
   auto it = builtinIds_.find(predicateKey(name, arity));
   if (it != builtinIds_.end()) return callBuiltin(h, name, arity, g);
   return callUser(h, name, arity, g.next);

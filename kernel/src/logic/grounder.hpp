@@ -4,6 +4,7 @@
 // answers of mutually recursive tables), and the AND/OR graph of derivations
 // it records; emit() turns the relevant part into an acyclic GroundProgram.
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -24,6 +25,14 @@ using Lit = int32_t;
 
 /// True when name/arity is a builtin of the engine (clauses may not redefine it).
 bool isBuiltinPredicate(const std::string& name, uint32_t arity);
+
+/// The code points of UTF-8 text, each as its bytes (a stray byte on its own).
+std::vector<std::string> codePoints(const std::string& text);
+/// The code point a UTF-8 sequence encodes (its byte for a stray one).
+int64_t codeOf(const std::string& codePoint);
+/// The UTF-8 bytes of code point `code` (empty when it is none: negative,
+/// a surrogate, or past U+10FFFF).
+std::string utf8Encode(int64_t code);
 
 /// The text builtins' ids start here (builtins_text.cpp), above builtins.cpp's.
 constexpr int kTextBuiltinBase = 1000;
@@ -84,6 +93,8 @@ class Grounder {
   /// is not known; a library predicate's error at the user's call into it).
   [[noreturn]] void fail(const std::string& kind, const std::string& message);
   std::string show(uint32_t h);
+  /// As show(), unquoted (format's ~w): atoms and strings as their text.
+  std::string showText(uint32_t h);
 
   // ---- solving ----------------------------------------------------------
   struct Goal {
@@ -213,6 +224,8 @@ class Grounder {
   bool listItems(uint32_t h, std::vector<uint32_t>& items, uint32_t* tail = nullptr);
   uint32_t makeList(const std::vector<uint32_t>& items, uint32_t tail = kNone);
   std::string textOf(uint32_t h, const char* who);
+  /// textOf where a code or char list is expected: `[]` is the empty text.
+  std::string listText(uint32_t h, const char* who);
   int findall(uint32_t templ, uint32_t goal, uint32_t result, int32_t next, bool allowEmpty, const char* who);
   int aggregate(const Goal& g);
   int clauseBuiltin(uint32_t head, uint32_t body, uint32_t prob, int32_t next);
@@ -265,7 +278,14 @@ class Grounder {
   /// the goal of it being called now (for errors at that goal).
   struct Context {
     const Clause* clause;
-    uint32_t goal;  ///< heap cell of the goal called last, kNone once the body is done
+    VarMap* vars;  ///< the clause's variables, as its body was built
+    /// the goals called last (heap cells, a ring; kNone once the body is
+    /// done): a goal that call/N or findall/3 made is not one written, the
+    /// call before it is
+    std::array<uint32_t, 8> recent;
+    uint32_t calls = 0;
+    void called(uint32_t goal) { recent[calls++ % recent.size()] = goal; }
+    void done() { calls = 0; }
   };
   std::vector<Context> contexts_;
   /// Where fail() reports: the goal of the innermost context the user wrote.

@@ -289,11 +289,11 @@ void Grounder::runClauses(uint32_t t) {
       const size_t from = lits_.size();
       const SourceLocation* saved = where_;
       where_ = &c.location;
-      contexts_.push_back(Context{&c, kNone});
+      contexts_.push_back(Context{&c, &vm, {}, 0});
       const auto cb = static_cast<uint32_t>(callbacks_.size());
       const uint64_t order = orderUncertain_;
       callbacks_.push_back([this, &vm, ci, from, call, t, order]() {
-        contexts_.back().goal = kNone;  // the body is done: what fails now is the clause's
+        contexts_.back().done();  // the body is done: what fails now is the clause's
         const Clause& cc = db_.clauses[ci];
         std::vector<Lit> lits(lits_.begin() + static_cast<long>(from), lits_.end());
         if (cc.ad >= 0) lits.push_back(choiceLiteral(cc, vm));

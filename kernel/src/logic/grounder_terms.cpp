@@ -266,20 +266,7 @@ TermId Grounder::groundTerm(uint32_t h) {
 
 std::string Grounder::show(uint32_t h) { return st_.str(toTerm(h)); }
 
-namespace {
-
-// Whether `instance` (a goal as called) is an instance of `pattern` (a term
-// as written in a clause body): variables of the pattern match anything.
-bool instanceOf(const TermStore& st, TermId pattern, TermId instance, int depth) {
-  if (st.tag(pattern) == TermTag::Var || pattern == instance || depth == 0) return true;
-  if (st.tag(pattern) != TermTag::Compound || st.tag(instance) != TermTag::Compound) return false;
-  if (st.name(pattern) != st.name(instance) || st.arity(pattern) != st.arity(instance)) return false;
-  for (uint32_t i = 0; i < st.arity(pattern); ++i)
-    if (!instanceOf(st, st.arg(pattern, i), st.arg(instance, i), depth - 1)) return false;
-  return true;
-}
-
-}  // namespace
+std::string Grounder::showText(uint32_t h) { return st_.text(toTerm(h)); }
 
 const SourceLocation* Grounder::errorSite(SourceLocation& storage, std::string& note) {
   // an explicit location (an AD's probabilities, a query) set since the
@@ -291,14 +278,20 @@ const SourceLocation* Grounder::errorSite(SourceLocation& storage, std::string& 
       note = st_.symbolName(st_.name(c.clause->head)) + "/" + std::to_string(st_.arity(c.clause->head));
       continue;
     }
-    if (c.goal != kNone && c.clause->sites) {
-      const TermId goal = toTerm(c.goal);
+    if (c.calls > 0 && c.clause->sites && c.vars) {
+      // the written goal that, built with the clause's bindings, is the goal
+      // called (== : the same variables): goals before arguments, the last
+      // call first
+      const uint32_t n = std::min<uint32_t>(c.calls, static_cast<uint32_t>(c.recent.size()));
       for (const bool goalsFirst : {true, false})
-        for (const TermSite& site : *c.clause->sites)
-          if (site.goal == goalsFirst && instanceOf(st_, site.term, goal, 12)) {
-            storage = SourceLocation{c.clause->location.file, site.line, site.column, 1};
-            return &storage;
-          }
+        for (uint32_t k = 0; k < n; ++k) {
+          const uint32_t goal = c.recent[(c.calls - 1 - k) % c.recent.size()];
+          for (const TermSite& site : *c.clause->sites)
+            if (site.goal == goalsFirst && compareH(build(site.term, *c.vars), goal) == 0) {
+              storage = SourceLocation{c.clause->location.file, site.line, site.column, 1};
+              return &storage;
+            }
+        }
     }
     return &c.clause->location;
   }

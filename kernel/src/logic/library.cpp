@@ -112,7 +112,9 @@ scanl(_, [], [], _, []).
 scanl(G, [X|Xs], [Y|Ys], A0, [A|As]) :- call(G, X, Y, A0, A), scanl(G, Xs, Ys, A, As).
 str2lst(S, L) :- atom_chars(S, L).
 lst2str(L, S) :- concat(L, S).
-join(Sep, L, S) :- atomic_list_concat(L, Sep, S).
+join(Sep, L, S) :- '$join_texts'(L, Ts), atomic_list_concat(Ts, Sep, S).
+'$join_texts'([], []).
+'$join_texts'([X|Xs], [T|Ts]) :- ( compound(X) -> term_to_atom(X, T) ; T = X ), '$join_texts'(Xs, Ts).
 subsumes_term(G, S) :- \+ \+ (term_variables(S, V1), G = S, term_variables(V1, V2), V1 == V2).
 numbervars(T, S, E) :- term_variables(T, Vs), '$numbervars'(Vs, S, E).
 '$numbervars'([], E, E).

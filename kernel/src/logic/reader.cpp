@@ -453,11 +453,12 @@ class Parser {
       default: return false;
     }
   }
-  std::vector<TermId> arglist() {
+  std::vector<TermId> arglist(std::vector<size_t>* argSites = nullptr) {
     std::vector<TermId> args;
     for (;;) {
       int p;
       args.push_back(parse(999, p));
+      if (argSites) argSites->push_back(sites_.size() - 1);  // parse() pushed the argument's site last
       if (isPunct(",")) {
         ++i_;
         continue;
@@ -562,6 +563,7 @@ class Parser {
               int argMax = op->type == OpType::FY ? p : p - 1;
               int ap;
               TermId a = parse(argMax, ap);
+              if (name == "\\+") sites_.back().goal = true;  // \+ G: G is a goal
               prec = p;
               return st_.compound(st_.symbol(name), &a, 1);
             }
@@ -578,7 +580,21 @@ class Parser {
   TermId functional(SymbolId name) {
     if (!isPunct("(") || cur().layoutBefore) return st_.atom(name);
     ++i_;
-    auto args = arglist();
+    std::vector<size_t> argSites;
+    auto args = arglist(&argSites);
+    // the goal arguments of the meta-predicates are goals, for error positions
+    const std::string& n = st_.symbolName(name);
+    const size_t k = args.size();
+    auto goalArg = [&](size_t i) {
+      if (i < argSites.size()) sites_[argSites[i]].goal = true;
+    };
+    if (n == "call" || ((n == "once" || n == "\\+" || n == "not" || n == "ignore") && k == 1) ||
+        (n == "forall" && k == 2) || (n == "subquery" && k >= 2))
+      goalArg(0);
+    if (n == "forall" && k == 2) goalArg(1);
+    if (((n == "findall" || n == "all" || n == "all_or_none" || n == "aggregate_all") && k >= 3) ||
+        (n == "findall" && k == 4))
+      goalArg(1);
     return st_.compound(name, args);
   }
   // The infix operator at the cursor, if the token is one.

@@ -279,6 +279,9 @@ namespace {
 // builds terms a million levels deep).
 constexpr int kMaxWriteDepth = kMaxTermNesting;
 thread_local int writeDepth = 0;
+// set by readable(): brackets that ProbLog's display leaves out, so that the
+// text reads back (term_to_atom/2, term_string/2)
+thread_local bool writeReadable = false;
 
 struct WriteDepthGuard {
   WriteDepthGuard() { ++writeDepth; }
@@ -318,6 +321,10 @@ void TermStore::write(std::string& out, TermId t, int maxPrec, bool quoted, bool
       return;
     }
     case TermTag::String: {
+      if (!quoted) {
+        out += symbolName(name(t));
+        return;
+      }
       out += '"';
       for (char c : symbolName(name(t))) {
         if (c == '"') out += "\\\"";
@@ -381,7 +388,8 @@ void TermStore::write(std::string& out, TermId t, int maxPrec, bool quoted, bool
       int rp = op->type == OpType::XFY ? p : p - 1;
       bool paren = src ? maxPrec < 1200 || p > maxPrec : p > maxPrec;
       if (!src && name(t) == sComma && maxPrec != 1000 && maxPrec < 1200) paren = true;  // as ProbLog writes it
-      if (!src && name(t) != sComma && maxPrec == 999) paren = false;  // ProbLog writes args bare
+      // ProbLog writes args bare (c((d, e); f)); readable() brackets one above 999
+      if (!src && name(t) != sComma && maxPrec == 999 && (p <= 999 || !writeReadable)) paren = false;
       if (paren) out += '(';
       write(out, arg(t, 0), lp, quoted, src);
       bool alpha = std::isalpha(static_cast<unsigned char>(n[0]));
@@ -389,7 +397,13 @@ void TermStore::write(std::string& out, TermId t, int maxPrec, bool quoted, bool
       else if (name(t) == sSemicolon) out += src ? " ; " : "; ";
       else if (alpha || src || n == ":-" || n == "->" || n == "<-" || n == "=>") out += " " + n + " ";
       else out += n;
-      write(out, arg(t, 1), rp, quoted, src);
+      std::string right;
+      write(right, arg(t, 1), rp, quoted, src);
+      // a - -1, not a--1: a symbolic operator before a symbol character would read as one token
+      if (!alpha && !right.empty() && !out.empty() && std::strchr("+-*/\\^<>=~:.?@#&$", right[0]) &&
+          std::strchr("+-*/\\^<>=~:.?@#&$", out.back()))
+        out += ' ';
+      out += right;
       if (paren) out += ')';
       return;
     }
@@ -418,6 +432,24 @@ void TermStore::write(std::string& out, TermId t, int maxPrec, bool quoted, bool
 }
 
 std::string TermStore::str(TermId t) const {
+  std::string out;
+  write(out, t, 1200, true, false);
+  return out;
+}
+
+std::string TermStore::text(TermId t) const {
+  std::string out;
+  write(out, t, 1200, false, false);
+  return out;
+}
+
+std::string TermStore::readable(TermId t) const {
+  struct Readable {
+    Readable() { writeReadable = true; }
+    ~Readable() { writeReadable = false; }
+    Readable(const Readable&) = delete;
+    Readable& operator=(const Readable&) = delete;
+  } mode;
   std::string out;
   write(out, t, 1200, true, false);
   return out;

@@ -73,8 +73,8 @@ void printExplanation(const ProbOptions& po, const std::string& backendName, con
     for (const auto& [name, value] : shown) atoms.push_back({{"atom", name}, {"value", value}});
     j["atoms"] = atoms;
     nlohmann::json facts = nlohmann::json::array();
-    for (size_t f = 0; f < gp.facts.size(); ++f)
-      facts.push_back({{"fact", gp.facts[f].name}, {"value", mpe.facts[f] != 0}});
+    for (size_t f = 0; f < gp.facts.size(); ++f)  // index: a probabilistic clause's facts share its head's name
+      facts.push_back({{"fact", gp.facts[f].name}, {"index", f}, {"value", mpe.facts[f] != 0}});
     j["facts"] = facts;
     std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     return;
@@ -96,6 +96,11 @@ void printSamples(const ProbOptions& po, const GlobalOptions& options, const log
   uint64_t accepted = 0, draws = 0;
   while (accepted < n) {
     if (draws == maxDraws) {
+      if (po.json)  // what was drawn, as the text output has printed it
+        std::cout << nlohmann::json{{"file", po.file}, {"task", "sample"},  {"seed", options.seed},
+                                    {"draws", draws},  {"complete", false}, {"samples", samples}}
+                         .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+                  << "\n";
       std::ostringstream os;
       os << "--sample: " << accepted << " of " << draws << " drawn worlds satisfied the evidence (P(evidence) ~ "
          << static_cast<double>(accepted) / static_cast<double>(draws) << "), short of " << n
@@ -125,6 +130,7 @@ void printSamples(const ProbOptions& po, const GlobalOptions& options, const log
     j["task"] = "sample";
     j["seed"] = options.seed;
     j["draws"] = draws;
+    j["complete"] = true;
     j["samples"] = samples;
     std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   }

@@ -95,6 +95,11 @@ class TermStore {
   std::string indicator(TermId t) const;
   /// The term as ProbLog prints it (operators, lists, quoted atoms; variables as X<n>).
   std::string str(TermId t) const;
+  /// As str(), with the brackets an argument above priority 999 needs
+  /// (f((p :- q))), so that the reader reads it back: term_to_atom/2.
+  std::string readable(TermId t) const;
+  /// As str(), but atoms and strings unquoted (write/1 in SWI-Prolog, format's ~w).
+  std::string text(TermId t) const;
   /// The term as source text ProbLog reads back (quoted, fully bracketed operators).
   std::string source(TermId t) const;
   /// An atom name quoted when it must be.
