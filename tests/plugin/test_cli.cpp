@@ -293,6 +293,46 @@ TEST(Cli, ImpossibleEvidenceIsSaidWhereItIsWritten) {
   }
 }
 
+// DTProbLog (`problog dt`): the decisions of highest expected utility; every
+// assignment for a few decisions, coordinate ascent for many; a decision
+// outside --dt is an error at its line.
+TEST(Cli, ProbDtFindsTheDecisionsOfHighestExpectedUtility) {
+  semap::test::PluginFolder folder;
+  const std::filesystem::path program = folder.dir / "umbrella.pl";
+  {
+    std::ofstream(program) << "0.3::rain.\n0.5::wind.\n?::umbrella.\n?::raincoat.\n"
+                              "broken_umbrella :- umbrella, rain, wind.\n"
+                              "dry :- rain, raincoat.\ndry :- rain, umbrella, \\+broken_umbrella.\ndry :- \\+rain.\n"
+                              "utility(broken_umbrella, -40).\nutility(raincoat, -20).\nutility(umbrella, -2).\n"
+                              "utility(dry, 60).\n";
+  }
+  const std::string cli = "SEMAP_PLUGIN_PATH='" SEMAP_PLUGIN_DIR "' '" SEMAP_CLI "' prob ";
+  // umbrella only: 60 * (0.7 + 0.3 * 0.5) - 40 * 0.15 - 2 = 43
+  CliRun dt = shell(cli + "'" + program.string() + "' --dt 2>&1");
+  EXPECT_EQ(dt.rc, 0) << dt.out;
+  EXPECT_EQ(dt.out, "umbrella:\t1\nraincoat:\t0\nSCORE: 43\n");
+  CliRun json = shell(cli + "'" + program.string() + "' --dt --json 2>/dev/null");
+  ASSERT_EQ(json.rc, 0) << json.out;
+  const auto j = nlohmann::json::parse(json.out);
+  EXPECT_NEAR(j.at("score").get<double>(), 43.0, 1e-9);
+  EXPECT_EQ(j.at("evaluations"), 4);
+  CliRun plain = shell(cli + "'" + program.string() + "' 2>&1");
+  EXPECT_EQ(plain.rc, 1) << plain.out;
+  EXPECT_THAT(plain.out, HasSubstr("umbrella.pl:3:1: error: '?::umbrella' is a decision (DTProbLog)"));
+
+  // 17 decisions: a local search, which finds the optimum of independent ones
+  const std::filesystem::path many = folder.dir / "many.pl";
+  {
+    std::ofstream out(many);
+    for (int i = 1; i <= 17; ++i) out << "?::d" << i << ".\nutility(d" << i << ", " << (i % 2 ? 1 : -1) << ").\n";
+  }
+  CliRun local = shell(cli + "'" + many.string() + "' --dt 2>&1");
+  EXPECT_EQ(local.rc, 0) << local.out;
+  EXPECT_THAT(local.out, HasSubstr("a local optimum by flipping one decision at a time"));
+  EXPECT_THAT(local.out, HasSubstr("d1:\t1\nd2:\t0\n"));
+  EXPECT_THAT(local.out, HasSubstr("SCORE: 9\n"));
+}
+
 namespace {
 
 std::string slurp(const std::filesystem::path& file) {

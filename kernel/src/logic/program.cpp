@@ -40,6 +40,12 @@ struct Program::Impl {
   GroundingStats stats;
   bool unknownFails = false;
   size_t anonymous = 0;
+  /// DTProbLog's decision facts (`?::umbrella.`): their head and where
+  struct Decision {
+    TermId head;
+    SourceLocation location;
+  };
+  std::vector<Decision> decisions;
 
   Impl() {
     DiagnosticSink sink;
@@ -300,6 +306,17 @@ struct Program::Impl {
           return;
         }
         TermId p = store.arg(alt, 0), h = store.arg(alt, 1);
+        if (store.tag(p) == TermTag::Atom && store.symbolName(store.name(p)) == "?") {
+          // a decision (DTProbLog): a fact whose truth the decision search
+          // sets; 0.5 until then, and ground() refuses it unless asked
+          if (alts.size() != 1 || !store.is(body, store.sTrue, 0) || !store.ground(h)) {
+            sink.error(loc, "a decision '?::" + store.str(h) +
+                                "' must be a ground fact of its own (DTProbLog's ?::a.) (InvalidValue)");
+            return;
+          }
+          decisions.push_back(Decision{h, loc});
+          p = store.floating(0.5);
+        }
         if (store.tag(p) == TermTag::Compound && store.arity(p) == 1 && store.name(p) == store.symbol("t")) {
           sink.error(loc, "learning parameters t(...) are not supported (semap does inference only): '" +
                               store.str(alt) + "' (InvalidValue)");
@@ -495,6 +512,21 @@ void* groundThread(void* arg) {
 }  // namespace
 
 GroundProgram Program::ground(const GroundingOptions& options) {
+  if (!options.decisions && !impl_->decisions.empty()) {
+    DiagnosticSink sink;
+    const SourceLocation& at = impl_->decisions.front().location;
+    try {
+      sink.addSource(SourceBuffer::fromFile(at.file));
+    } catch (const Error&) {
+      // the location alone
+    }
+    sink.error(at, "'?::" + impl_->store.str(impl_->decisions.front().head) +
+                       "' is a decision (DTProbLog): its truth is chosen, it has no probability; "
+                       "semap prob --dt finds the decisions of highest expected utility (InvalidValue)");
+    std::string text = sink.renderToString();
+    while (!text.empty() && text.back() == '\n') text.pop_back();
+    throw LogicError("InvalidValue", text);
+  }
   auto start = std::chrono::steady_clock::now();
   GroundJob job{impl_.get(), options, {}, nullptr};
   if (impl_->unknownFails) job.options.unknownFails = true;
@@ -544,6 +576,35 @@ std::optional<SourceLocation> Program::definition(const std::string& name, unsig
       if (!first || std::make_pair(at.line, at.column) < std::make_pair(first->line, first->column)) first = at;
     }
   return first;
+}
+
+std::vector<std::string> Program::decisions() const {
+  std::vector<std::string> out;
+  for (const auto& d : impl_->decisions) out.push_back(impl_->store.str(d.head));
+  return out;
+}
+
+std::vector<Program::Utility> Program::utilities() const {
+  std::vector<Utility> out;
+  const TermStore& st = impl_->store;
+  const auto it = impl_->db.predicates.find(predicateKey(impl_->store.symbol("utility"), 2));
+  if (it == impl_->db.predicates.end()) return out;
+  for (uint32_t c : it->second.clauses) {
+    const Clause& clause = impl_->db.clauses[c];
+    if (clause.library) continue;
+    const TermId atom = st.arg(clause.head, 0), value = st.arg(clause.head, 1);
+    const bool numeric = st.tag(value) == TermTag::Int || st.tag(value) == TermTag::Float;
+    if (!st.is(clause.body, st.sTrue, 0) || !st.ground(atom) || !st.callable(atom) || !numeric)
+      throw LogicError("InvalidValue", clause.location.str() +
+                                           ": error: a utility must be a fact utility(Atom, Number) "
+                                           "with a ground atom, not '" +
+                                           st.str(clause.head) + "' (InvalidValue)");
+    out.push_back(
+        Utility{st.str(atom), st.source(atom),
+                st.tag(value) == TermTag::Int ? static_cast<double>(st.intValue(value)) : st.floatValue(value),
+                clause.location});
+  }
+  return out;
 }
 
 std::vector<Program::Mention> Program::mentions() const {

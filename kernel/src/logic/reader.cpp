@@ -256,6 +256,8 @@ class Lexer {
         bool layout = n == '\0' || std::isspace(static_cast<unsigned char>(n)) || n == '%';
         if (layout && !infixOp(seq) && !prefixOp(seq)) --k;
       }
+      // "?::a" is "?" then "::": DTProbLog's decision annotation (ProbLog2 reads it so)
+      if (k > 1 && s_.compare(i_, 3, "?::") == 0) k = 1;
       // "::\\+" is "::" then "\\+": split an unknown sequence after its longest operator prefix
       if (k > 1 && !infixOp(s_.substr(i_, k)) && !prefixOp(s_.substr(i_, k))) {
         for (size_t j = k - 1; j >= 1; --j) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -33,6 +34,7 @@ struct ProbOptions {
   bool stats = false;
   bool json = false;
   bool mpe = false;
+  bool dt = false;                      ///< --dt: DTProbLog's decisions of highest expected utility
   std::optional<int64_t> sampleWorlds;  ///< --sample N
   size_t maxAnswers = logic::GroundingOptions{}.maxAnswers;
 };
@@ -160,6 +162,94 @@ void printSamples(const ProbOptions& po, const GlobalOptions& options, const log
   throw logic::LogicError("InconsistentEvidenceError", text);
 }
 
+// `problog dt`: the assignment of the decision facts of highest expected
+// utility, EU = sum over utility(u, v) of v * P(u | evidence). Every
+// assignment up to kExhaustiveDecisions decisions; above, coordinate ascent
+// from all false (a local optimum, said on stderr), as ProbLog2's `-s local`.
+void printDecisions(const ProbOptions& po, const logic::Program& program,
+                    const std::vector<logic::Program::Utility>& utilities, const logic::GroundProgram& gp,
+                    InferenceBackend& backend) {
+  constexpr size_t kExhaustiveDecisions = 16;
+  const std::vector<std::string> names = program.decisions();
+  std::vector<int> fact(names.size(), -1);  // a decision's fact, -1 when no utility depends on it
+  for (size_t d = 0; d < names.size(); ++d)
+    for (size_t f = 0; f < gp.facts.size(); ++f)
+      if (gp.facts[f].name == names[d]) fact[d] = static_cast<int>(f);
+  std::vector<int> query(utilities.size(), -1);
+  for (size_t u = 0; u < utilities.size(); ++u)
+    for (size_t q = 0; q < gp.queries.size(); ++q)
+      if (gp.queries[q].name == utilities[u].name) query[u] = static_cast<int>(q);
+  backend.prepare(gp);
+  size_t evaluations = 0;
+  auto expectedUtility = [&](const std::vector<char>& choice) {
+    std::vector<logic::ProbabilityUpdate> updates;
+    for (size_t d = 0; d < names.size(); ++d)
+      if (fact[d] >= 0) updates.push_back({fact[d], choice[d] ? 1.0 : 0.0});
+    backend.setProbabilities(updates);
+    ++evaluations;
+    InferenceResult r;
+    try {
+      r = backend.marginals({}, true);
+    } catch (const ImpossibleEvidence&) {
+      return -std::numeric_limits<double>::infinity();  // the evidence rules this choice out
+    }
+    double eu = 0;
+    for (size_t u = 0; u < utilities.size(); ++u)
+      if (query[u] >= 0) eu += utilities[u].value * r.marginals[static_cast<size_t>(query[u])].probability;
+    return eu;
+  };
+  std::vector<char> best(names.size(), 0);
+  double bestScore = -std::numeric_limits<double>::infinity();
+  const bool exhaustive = names.size() <= kExhaustiveDecisions;
+  if (exhaustive) {
+    std::vector<char> choice(names.size(), 0);
+    for (uint64_t mask = 0; mask < (uint64_t{1} << names.size()); ++mask) {
+      for (size_t d = 0; d < names.size(); ++d) choice[d] = (mask >> d) & 1u;
+      const double eu = expectedUtility(choice);
+      if (eu > bestScore) {
+        bestScore = eu;
+        best = choice;
+      }
+    }
+  } else {
+    bestScore = expectedUtility(best);
+    for (bool improved = true; improved;) {
+      improved = false;
+      for (size_t d = 0; d < names.size(); ++d) {
+        best[d] ^= 1;
+        const double eu = expectedUtility(best);
+        if (eu > bestScore + 1e-12) {
+          bestScore = eu;
+          improved = true;
+        } else {
+          best[d] ^= 1;
+        }
+      }
+    }
+    std::cerr << "dt: " << names.size() << " decisions, more than " << kExhaustiveDecisions
+              << " for trying every assignment: a local optimum by flipping one decision at a time (" << evaluations
+              << " evaluations)\n";
+  }
+  if (!(bestScore > -std::numeric_limits<double>::infinity()))
+    throw ModelError("--dt: the evidence has probability 0 whatever the decisions");
+  if (po.json) {
+    nlohmann::json j;
+    j["file"] = po.file;
+    j["task"] = "dt";
+    j["search"] = exhaustive ? "exhaustive" : "local";
+    j["evaluations"] = evaluations;
+    j["score"] = bestScore;
+    nlohmann::json decisions = nlohmann::json::array();
+    for (size_t d = 0; d < names.size(); ++d)
+      decisions.push_back({{"decision", names[d]}, {"value", best[d] != 0}, {"relevant", fact[d] >= 0}});
+    j["decisions"] = decisions;
+    std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    return;
+  }
+  for (size_t d = 0; d < names.size(); ++d) std::cout << names[d] << ":\t" << (best[d] ? 1 : 0) << "\n";
+  std::cout << "SCORE: " << formatProbability(bestScore) << "\n";
+}
+
 void runProb(const ProbOptions& po, const GlobalOptions& options) {
   logic::Program program;
   DiagnosticSink sink;
@@ -173,6 +263,14 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
   if (po.maxAnswers == 0) throw InputError("--max-answers must be positive");
   logic::GroundingOptions grounding;
   grounding.maxAnswers = po.maxAnswers;
+  std::vector<logic::Program::Utility> utilities;
+  if (po.dt) {
+    grounding.decisions = true;
+    utilities = program.utilities();
+    if (program.decisions().empty()) throw InputError(po.file + ": --dt: the program has no decision facts (?::a.)");
+    if (utilities.empty()) throw InputError(po.file + ": --dt: the program has no utility(Atom, Value) facts");
+    for (const auto& u : utilities) program.addQuery(u.source);  // what the expected utility needs
+  }
   logic::GroundProgram gp = program.ground(grounding);
   auto printGroundingStats = [&] {
     const auto& s = program.stats();
@@ -210,6 +308,15 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
       throw InputError("--samples: the backend '" + config.inference.name + "' takes no samples parameter");
   }
   backend->configure(params);
+  if (po.dt) {
+    try {
+      printDecisions(po, program, utilities, gp, *backend);
+    } catch (const ImpossibleEvidence& e) {
+      sayWhereTheEvidenceIs(program, e);
+    }
+    if (po.stats) printGroundingStats();
+    return;
+  }
   if (po.mpe) {
     try {
       printExplanation(po, config.inference.name, gp, *backend);
@@ -288,8 +395,12 @@ void registerLogicCommands(CLI::App& app, GlobalOptions& options) {
                       "draw N possible worlds, as `problog sample`: the true queries of each, then ----; evidence by "
                       "rejection (seeded by --seed)")
           ->check(CLI::Range(int64_t{1}, int64_t{100000000}));
-  for (CLI::Option* a : {ground, exportText, mpe, sample})
-    for (CLI::Option* b : {ground, exportText, mpe, sample})
+  CLI::Option* dt = cmd->add_flag(
+      "--dt", po->dt,
+      "DTProbLog, as `problog dt`: the values of the decision facts (?::a.) of highest expected utility, the sum of "
+      "V * P(A | evidence) over utility(A, V) facts, then SCORE (every assignment up to 16 decisions)");
+  for (CLI::Option* a : {ground, exportText, mpe, sample, dt})
+    for (CLI::Option* b : {ground, exportText, mpe, sample, dt})
       if (a != b) a->excludes(b);
   samples->excludes(mpe);
   samples->excludes(sample);

@@ -70,6 +70,10 @@ struct GroundingOptions {
   /// `nat(s(X)) :- nat(X).` queried as `nat(X)`, is stopped with a message
   /// instead of running until memory is gone (100-300 bytes an answer).
   size_t maxAnswers = 2000000;
+  /// Decision facts (`?::a.`, DTProbLog) are grounded as facts of
+  /// probability 0.5 for the decision search to set; without this they are
+  /// an error, since they have no probability.
+  bool decisions = false;
 };
 
 /// Statistics of the last grounding.
@@ -131,6 +135,20 @@ class Program {
   /// built-in library's; a variable or a non-callable argument is left out),
   /// in the order they were read.
   std::vector<Mention> mentions() const;
+
+  /// DTProbLog: the decision facts (`?::umbrella.`), as their ground facts
+  /// are named, in the order read.
+  std::vector<std::string> decisions() const;
+  /// DTProbLog: a `utility(Atom, Value).` fact.
+  struct Utility {
+    std::string name;    ///< the atom as a ground fact or query is named
+    std::string source;  ///< the atom as ProbLog text (for addQuery)
+    double value = 0;
+    SourceLocation location;
+  };
+  /// Every utility fact of the program, in the order read; throws
+  /// LogicError on one that is not `utility(GroundAtom, Number).`
+  std::vector<Utility> utilities() const;
 
   struct Impl;
 
