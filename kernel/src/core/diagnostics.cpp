@@ -159,6 +159,20 @@ void DiagnosticSink::render(std::ostream& out) const {
   }
 }
 
+void DiagnosticSink::addSourceIfReadable(const std::string& path) {
+  try {
+    addSource(SourceBuffer::fromFile(path));
+  } catch (const Error&) {
+    // no file behind the name: the location alone
+  }
+}
+
+std::string DiagnosticSink::renderMessage() const {
+  std::string text = renderToString();
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  return text;
+}
+
 std::string DiagnosticSink::renderToString() const {
   std::ostringstream ss;
   render(ss);

@@ -308,14 +308,9 @@ void Grounder::fail(const std::string& kind, const std::string& message) {
   // when its file can be read (a world file's knowledge block stands at the
   // same lines in the program compiled from it)
   DiagnosticSink sink;
-  try {
-    sink.addSource(SourceBuffer::fromFile(where->file));
-  } catch (const Error&) {
-    // no file behind the name (a program given as text): the location alone
-  }
+  sink.addSourceIfReadable(where->file);
   sink.error(*where, said + " (" + kind + ")");
-  std::string text = sink.renderToString();
-  while (!text.empty() && text.back() == '\n') text.pop_back();
+  const std::string text = sink.renderMessage();
   throw LogicError(kind, text);
 }
 

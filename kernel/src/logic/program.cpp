@@ -515,17 +515,11 @@ GroundProgram Program::ground(const GroundingOptions& options) {
   if (!options.decisions && !impl_->decisions.empty()) {
     DiagnosticSink sink;
     const SourceLocation& at = impl_->decisions.front().location;
-    try {
-      sink.addSource(SourceBuffer::fromFile(at.file));
-    } catch (const Error&) {
-      // the location alone
-    }
+    sink.addSourceIfReadable(at.file);
     sink.error(at, "'?::" + impl_->store.str(impl_->decisions.front().head) +
                        "' is a decision (DTProbLog): its truth is chosen, it has no probability; "
                        "semap prob --dt finds the decisions of highest expected utility (InvalidValue)");
-    std::string text = sink.renderToString();
-    while (!text.empty() && text.back() == '\n') text.pop_back();
-    throw LogicError("InvalidValue", text);
+    throw LogicError("InvalidValue", sink.renderMessage());
   }
   auto start = std::chrono::steady_clock::now();
   GroundJob job{impl_.get(), options, {}, nullptr};

@@ -39,6 +39,11 @@ struct ProbOptions {
   size_t maxAnswers = logic::GroundingOptions{}.maxAnswers;
 };
 
+// one JSON object on a line of its own (bytes that are not UTF-8 replaced)
+void printJson(const nlohmann::json& j) {
+  std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+}
+
 std::string formatProbability(double p) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.10g", p);
@@ -78,7 +83,7 @@ void printExplanation(const ProbOptions& po, const std::string& backendName, con
     for (size_t f = 0; f < gp.facts.size(); ++f)  // index: a probabilistic clause's facts share its head's name
       facts.push_back({{"fact", gp.facts[f].name}, {"index", f}, {"value", mpe.facts[f] != 0}});
     j["facts"] = facts;
-    std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    printJson(j);
     return;
   }
   for (const auto& [name, value] : shown) std::cout << (value ? "" : "\\+") << name << "\n";
@@ -99,10 +104,12 @@ void printSamples(const ProbOptions& po, const GlobalOptions& options, const log
   while (accepted < n) {
     if (draws == maxDraws) {
       if (po.json)  // what was drawn, as the text output has printed it
-        std::cout << nlohmann::json{{"file", po.file}, {"task", "sample"},  {"seed", options.seed},
-                                    {"draws", draws},  {"complete", false}, {"samples", samples}}
-                         .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
-                  << "\n";
+        printJson({{"file", po.file},
+                   {"task", "sample"},
+                   {"seed", options.seed},
+                   {"draws", draws},
+                   {"complete", false},
+                   {"samples", samples}});
       std::ostringstream os;
       os << "--sample: " << accepted << " of " << draws << " drawn worlds satisfied the evidence (P(evidence) ~ "
          << static_cast<double>(accepted) / static_cast<double>(draws) << "), short of " << n
@@ -134,7 +141,7 @@ void printSamples(const ProbOptions& po, const GlobalOptions& options, const log
     j["draws"] = draws;
     j["complete"] = true;
     j["samples"] = samples;
-    std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    printJson(j);
   }
 }
 
@@ -148,18 +155,10 @@ void printSamples(const ProbOptions& po, const GlobalOptions& options, const log
   DiagnosticSink sink;
   std::set<std::string> files;
   for (const auto& m : evidence)
-    if (files.insert(m.location.file).second) {
-      try {
-        sink.addSource(SourceBuffer::fromFile(m.location.file));
-      } catch (const Error&) {
-        // the location alone
-      }
-    }
+    if (files.insert(m.location.file).second) sink.addSourceIfReadable(m.location.file);
   sink.error(evidence.front().location, std::string(e.what()) + " (InconsistentEvidenceError)");
   for (size_t i = 1; i < evidence.size(); ++i) sink.note(evidence[i].location, "evidence given here");
-  std::string text = sink.renderToString();
-  while (!text.empty() && text.back() == '\n') text.pop_back();
-  throw logic::LogicError("InconsistentEvidenceError", text);
+  throw logic::LogicError("InconsistentEvidenceError", sink.renderMessage());
 }
 
 // `problog dt`: the assignment of the decision facts of highest expected
@@ -243,7 +242,7 @@ void printDecisions(const ProbOptions& po, const logic::Program& program,
     for (size_t d = 0; d < names.size(); ++d)
       decisions.push_back({{"decision", names[d]}, {"value", best[d] != 0}, {"relevant", fact[d] >= 0}});
     j["decisions"] = decisions;
-    std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    printJson(j);
     return;
   }
   for (size_t d = 0; d < names.size(); ++d) std::cout << names[d] << ":\t" << (best[d] ? 1 : 0) << "\n";
@@ -353,7 +352,7 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
       j["evidence_probability"] = r.evidenceProbability;
       j["seed"] = options.seed;
     }
-    std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    printJson(j);
   } else {
     // ProbLog2's lines, whatever the backend, so that scripts reading
     // `query:\tprobability` keep working (a sampling run's standard errors

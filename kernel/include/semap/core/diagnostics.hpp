@@ -62,6 +62,9 @@ class DiagnosticSink {
   void note(SourceLocation loc, std::string message);
   /// Registers a source so its lines can be quoted when rendering.
   void addSource(std::shared_ptr<const SourceBuffer> source);
+  /// Registers the file at `path` when it can be read; a name with no file
+  /// behind it (a program given as text) leaves the location alone.
+  void addSourceIfReadable(const std::string& path);
 
   bool hasErrors() const noexcept { return errorCount_ > 0; }
   size_t errorCount() const noexcept { return errorCount_; }
@@ -80,6 +83,8 @@ class DiagnosticSink {
   /// errors, one line saying how many more there are.
   void render(std::ostream& out) const;
   std::string renderToString() const;
+  /// renderToString() without its final newline: an exception's message.
+  std::string renderMessage() const;
   /// Throws InputError carrying the rendered diagnostics if any error was reported.
   void throwIfErrors() const;
 
