@@ -179,23 +179,30 @@ Explanation ExactBackend::mostProbableExplanation(const std::vector<logic::Evide
   };
 
   NodeValues nv;
+  // the better branch of a node (polarity c) entered in state s, by the
+  // children's values in nv: its value, whether it is hi, the state after it
+  struct Choice {
+    double value = kNegInf;
+    bool hi = true;
+    int after = 0;
+  };
+  auto choose = [&](const Bdd::NodeView& nd, uint32_t c, int s) {
+    Choice best;
+    for (bool hi : {true, false}) {
+      double w = 0;
+      const int after = branch(nd.level, s, hi, w);
+      const Bdd::Ref child = (hi ? nd.hi : nd.lo) ^ c;
+      const double v = w + combine(edge(nd.level, after, child), nv.of(child));
+      if (v > best.value) best = Choice{v, hi, after};
+    }
+    return best;
+  };
   nv.sweep = bdd_->sweepOf({root});
   nv.value.resize(nv.sweep.size());
   for (size_t i = 0; i < nv.sweep.size(); ++i) {
     const Bdd::NodeView nd = bdd_->node(nv.sweep[i]);
     for (uint32_t c = 0; c < 2; ++c) {
-      StatePair v;
-      for (int s = 0; s < 2; ++s) {
-        double bestValue = kNegInf;
-        for (bool hi : {true, false}) {
-          double w = 0;
-          const int after = branch(nd.level, s, hi, w);
-          const Bdd::Ref child = (hi ? nd.hi : nd.lo) ^ c;
-          bestValue = std::max(bestValue, w + combine(edge(nd.level, after, child), nv.of(child)));
-        }
-        (s == 0 ? v.open : v.closed) = bestValue;
-      }
-      nv.value[i][c] = v;
+      nv.value[i][c] = StatePair{choose(nd, c, 0).value, choose(nd, c, 1).value};
     }
   }
   const StatePair top = levels.skip(0, levelOf(root), StatePair{0.0, kNegInf});
@@ -223,33 +230,20 @@ Explanation ExactBackend::mostProbableExplanation(const std::vector<logic::Evide
     const Bdd::NodeView nd = bdd_->node(at >> 1);
     const uint32_t c = at & 1u;
     note(nd.level, state);
-    double bestValue = kNegInf;
-    bool bestHi = true;
-    int bestAfter = 0;
-    for (bool hi : {true, false}) {
-      double w = 0;
-      const int after = branch(nd.level, state, hi, w);
-      const Bdd::Ref child = (hi ? nd.hi : nd.lo) ^ c;
-      const double v = w + combine(edge(nd.level, after, child), nv.of(child));
-      if (v > bestValue) {
-        bestValue = v;
-        bestHi = hi;
-        bestAfter = after;
-      }
-    }
+    const Choice best = choose(nd, c, state);
     const bool mid = !levels.startsUnit(nd.level);
     if (!(mid && state == 1)) {  // the variable's value decides the unit here
       const uint32_t i = nd.level - levels.unitBegin(levels.unitOf(nd.level));
       Outcome& o = outcome[levels.unitOf(nd.level)];
-      if (bestHi) {  // member i (a fact: true)
+      if (best.hi) {  // member i (a fact: true)
         o.atLeast(i);
         o.atMost(i);
       } else {  // a later member or none (a fact: false)
         o.atLeast(i + 1);
       }
     }
-    const Bdd::Ref child = (bestHi ? nd.hi : nd.lo) ^ c;
-    state = arriveState(edge(nd.level, bestAfter, child), nv.of(child));
+    const Bdd::Ref child = (best.hi ? nd.hi : nd.lo) ^ c;
+    state = arriveState(edge(nd.level, best.after, child), nv.of(child));
     at = child;
   }
 

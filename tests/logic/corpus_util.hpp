@@ -16,6 +16,21 @@
 
 namespace semap::logic::testing {
 
+/// "Kind: message" of the error grounding `text` (read as file `name`)
+/// raises, the rendered diagnostics when it does not read, or "none".
+inline std::string groundingError(const std::string& text, const std::string& name,
+                                  const GroundingOptions& options = {}) {
+  Program p;
+  DiagnosticSink sink;
+  if (!p.loadString(text, sink, name)) return sink.renderToString();
+  try {
+    p.ground(options);
+  } catch (const LogicError& e) {
+    return e.kind() + ": " + e.what();
+  }
+  return "none";
+}
+
 inline std::vector<std::vector<std::string>> readTsv(const std::string& path) {
   std::vector<std::vector<std::string>> rows;
   std::ifstream in(path);

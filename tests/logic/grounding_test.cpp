@@ -356,16 +356,12 @@ TEST(Grounding, RandomProgramsAgreeWithWorldEnumeration) {
 namespace semap::logic {
 namespace {
 
+// the message of grounding `text` as g.pl, without its "Kind: " prefix
 std::string groundingErrorOf(const std::string& text) {
-  Program p;
-  DiagnosticSink sink;
-  if (!p.loadString(text, sink, "g.pl")) return sink.renderToString();
-  try {
-    p.ground();
-  } catch (const LogicError& e) {
-    return e.what();
-  }
-  return "none";
+  const std::string e = testing::groundingError(text, "g.pl");
+  const size_t colon = e.find(": ");
+  const bool kind = colon != std::string::npos && e.substr(0, colon).find(':') == std::string::npos;
+  return kind ? e.substr(colon + 2) : e;
 }
 
 // Errors point at the goal that raised them (audit K: column 1 of the

@@ -44,17 +44,7 @@ TEST(InputErrors, ASyntaxErrorQuotesTheTokenAsWritten) {
 }
 
 TEST(InputErrors, EvidenceAgainstADeterministicAtomNamesItAndItsClause) {
-  auto error = [](const std::string& text) -> std::string {
-    Program p;
-    DiagnosticSink sink;
-    if (!p.loadString(text, sink, "e.pl")) return sink.renderToString();
-    try {
-      p.ground();
-    } catch (const LogicError& e) {
-      return e.kind() + ": " + e.what();
-    }
-    return "none";
-  };
+  auto error = [](const std::string& text) { return testing::groundingError(text, "e.pl"); };
   EXPECT_EQ(error("0.3::a.\nb.\nevidence(b,false).\nquery(a)."),
             "InconsistentEvidenceError: e.pl:3:1: error: inconsistent evidence: 'b' is given as false but is "
             "certainly true (InconsistentEvidenceError)");

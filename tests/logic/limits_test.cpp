@@ -9,17 +9,9 @@ namespace semap::logic {
 namespace {
 
 std::string groundingError(const std::string& text, size_t maxAnswers) {
-  Program p;
-  DiagnosticSink sink;
-  if (!p.loadString(text, sink, "l.pl")) return sink.renderToString();
   GroundingOptions options;
   options.maxAnswers = maxAnswers;
-  try {
-    p.ground(options);
-  } catch (const LogicError& e) {
-    return e.kind() + ": " + e.what();
-  }
-  return "none";
+  return testing::groundingError(text, "l.pl", options);
 }
 
 TEST(Limits, FindallOverAnEndlessGeneratorStopsAtTheLimit) {

@@ -270,8 +270,7 @@ TEST(Cli, ProbMpeAndSampleFollowProbLog) {
   // impossible evidence ends with a message, not a loop
   const std::filesystem::path never = folder.dir / "never.pl";
   { std::ofstream(never) << "0.5::a. evidence(a). evidence(\\+a). query(a).\n"; }
-  CliRun impossible =
-      shell("SEMAP_PLUGIN_PATH='" SEMAP_PLUGIN_DIR "' '" SEMAP_CLI "' prob '" + never.string() + "' --sample 1 2>&1");
+  CliRun impossible = semapCli("prob '" + never.string() + "' --sample 1", SEMAP_PLUGIN_DIR);
   EXPECT_EQ(impossible.rc, 1) << impossible.out;
   EXPECT_THAT(impossible.out, HasSubstr("0 of 1000000 drawn worlds satisfied the evidence"));
 }
@@ -283,8 +282,7 @@ TEST(Cli, ImpossibleEvidenceIsSaidWhereItIsWritten) {
   const std::filesystem::path program = folder.dir / "contra.pl";
   { std::ofstream(program) << "0.3::a.\nevidence(a).\nevidence(a, false).\nquery(a).\n"; }
   for (const std::string how : {"--backend exact", "--backend sampling", "--mpe"}) {
-    CliRun r = shell("SEMAP_PLUGIN_PATH='" SEMAP_PLUGIN_DIR "' '" SEMAP_CLI "' prob '" + program.string() + "' " + how +
-                     " 2>&1");
+    CliRun r = semapCli("prob '" + program.string() + "' " + how, SEMAP_PLUGIN_DIR);
     EXPECT_EQ(r.rc, 1) << how << r.out;
     EXPECT_THAT(r.out, HasSubstr("contra.pl:2:1: error: plugin '")) << how;
     EXPECT_THAT(r.out, HasSubstr("the evidence has probability 0")) << how;
