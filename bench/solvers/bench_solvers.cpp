@@ -4,7 +4,9 @@
 // beside the reference SARSOP values and the published PBVI/Perseus values of
 // VALUES.md. A second table shows the factored information-reward speed-up on
 // a generated room (3 objects with 4 values each): factored vs the flattened
-// joint-action model, same value, time ratio.
+// joint-action model, same value, time ratio. --dir takes any folder of
+// .pomdp and .pomdpx files, for instance the partitions of
+// examples/rooms/rooms.world written by `semap compile --emit pomdpx`.
 
 #include <fmt/format.h>
 
@@ -30,6 +32,7 @@
 #include "semap/pomdp/backup.hpp"
 #include "semap/pomdp/evaluate.hpp"
 #include "semap/pomdp/io.hpp"
+#include "semap/pomdp/model_file.hpp"
 #include "test_models.hpp"
 
 namespace fs = std::filesystem;
@@ -301,7 +304,9 @@ int main(int argc, char** argv) {
   app.add_option("--runs", runs, "simulated episodes per policy");
   app.add_option("--threads", threads, "worker threads (0 = all cores, 1 = serial)");
   app.add_option("--seed", seed, "root seed of solves and simulations");
-  app.add_option("--dir", dir, "folder of .pomdp files and VALUES.md");
+  app.add_option("--dir", dir,
+                 "folder of .pomdp / .pomdpx files and VALUES.md (optional: e.g. a world's partitions from "
+                 "semap compile --emit pomdpx)");
   app.add_option("--plugins", pluginDir, "folder of solver plugins");
   app.add_option("--solver", only, "only these solvers (repeatable)");
   app.add_option("--problem", problems, "only these problems, by file stem (repeatable)");
@@ -335,8 +340,9 @@ int main(int argc, char** argv) {
       readValues(fs::path(dir) / "VALUES.md", refs, published);
       std::vector<fs::path> files;
       for (const auto& e : fs::directory_iterator(dir)) {
-        const std::string ext = e.path().extension().string();
-        if (e.is_regular_file() && (ext == ".pomdp" || ext == ".POMDP")) files.push_back(e.path());
+        std::string ext = e.path().extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+        if (e.is_regular_file() && (ext == ".pomdp" || ext == ".pomdpx")) files.push_back(e.path());
       }
       std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
         return fs::file_size(a) < fs::file_size(b);
@@ -345,13 +351,11 @@ int main(int argc, char** argv) {
                  "problem", "solver", "seconds", "lower", "upper", "simulated ±95%", "sim@goal ±95%", "|Γ|",
                  "status", "ref LB", "ref UB", "ref s", "PBVI", "Perseus");
       for (const auto& f : files) {
-        std::string stem = f.filename().string();
-        for (const char* suffix : {".POMDP", ".pomdp"})
-          if (stem.size() > 6 && stem.substr(stem.size() - 6) == suffix) stem = stem.substr(0, stem.size() - 6);
+        const std::string stem = pomdp::modelNameFromPath(f.filename().string());
         if (!problems.empty() && std::find(problems.begin(), problems.end(), stem) == problems.end()) continue;
         pomdp::Model m;
         try {
-          m = pomdp::readPomdpFile(f.string());
+          m = pomdp::readModelFile(f.string());
         } catch (const std::exception& e) {
           fmt::print("{:<15} read failed: {}\n", stem, e.what());
           continue;

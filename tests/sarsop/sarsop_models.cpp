@@ -71,7 +71,7 @@ pomdp::Model randomModel(uint64_t seed, int S, int A, int O, int fanout) {
   return m;
 }
 
-pomdp::Model irRoom(int places, double accuracy) {
+pomdp::Model irRoom(int places, double accuracy, bool wait) {
   const int S = places * places;  // s = a * 3 + b: object A at a, object B at b
   pomdp::Model m;
   m.name = "ir-room";
@@ -95,6 +95,15 @@ pomdp::Model irRoom(int places, double accuracy) {
         ob(s, 2) = (1 - pa) * pb;
         ob(s, 3) = pa * pb;
       }
+    m.observation.push_back(ob.sparseView());
+  }
+  if (wait) {
+    m.actionNames.push_back("wait");
+    m.reward.conservativeResize(Eigen::NoChange, places + 1);
+    m.reward.col(places).setZero();
+    m.transition.push_back(identity);
+    Eigen::MatrixXd ob = Eigen::MatrixXd::Zero(S, 4);
+    ob.col(0).setOnes();
     m.observation.push_back(ob.sparseView());
   }
   const double rc = 1.0, ri = 9.0;

@@ -126,6 +126,29 @@ TEST(SarsopPlugin, FactoredInformationRewardsMatchTheFlattenedModel) {
   EXPECT_GT(a.lowerBound, 20.0);
 }
 
+TEST(SarsopPlugin, AFreeWaitingActionDoesNotTrapTheTrials) {
+  // A free action that changes nothing (the compiled partitions' doNothing)
+  // leaves the belief as it is, so its branch loops on its own node. Under a
+  // loose upper bound r + g V_upper(b) beat every costly look, and until
+  // 2026-12-22 every trial ended in such a loop: in a room of 5 places at
+  // 0.75 accuracy the lower bound was 1.16 after 300 trials, under the 3.20
+  // of the same room without the action. The loop now counts as "wait
+  // forever", (r + IR)/(1 - g), exactly: 7.82 after 300 trials.
+  auto solver = loadSarsop();
+  const pomdp::Model looking = testmodels::irRoom(5, 0.75);
+  const pomdp::Model waiting = testmodels::irRoom(5, 0.75, true);
+  const SolveResult without = solveFor(*solver, looking, 60, 300, 1e-3);
+  const SolveResult with = solveFor(*solver, waiting, 60, 300, 1e-3);
+  ASSERT_EQ(with.status, pomdp::SolveStatus::IterationLimit) << with.message;
+  // waiting adds a choice, so the optimum can only rise; the bounds still bracket it
+  EXPECT_LE(with.lowerBound, *with.upperBound + 1e-9);
+  EXPECT_LE(without.lowerBound, *with.upperBound + 1e-9);
+  // and the trials find about as good a policy as without the action
+  EXPECT_GT(with.lowerBound, without.lowerBound - 0.5)
+      << "with wait " << with.lowerBound << ", without " << without.lowerBound;
+  EXPECT_GT(with.lowerBound, 5.0);
+}
+
 TEST(SarsopPlugin, SerialAndParallelGiveTheSameResult) {
   const pomdp::Model m = testmodels::randomModel(11, 300, 4, 4, 12);
   auto run = [&](int threads) {

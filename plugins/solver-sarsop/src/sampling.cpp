@@ -73,6 +73,7 @@ void SarsopEngine::trial(const pomdp::Stopwatch& clock, double timeLimit) {
     const ObservationEdge* first = tree_.edgesBegin(br);
     const ObservationEdge* last = tree_.edgesEnd(br);
     if (first == last) break;
+    if (selfLoop(node, br)) break;  // its value here is exact: nothing below to learn
     // the observation whose child has the largest weighted excess gap
     const double childThreshold = eps * scale / g;
     const ObservationEdge* chosen = nullptr;

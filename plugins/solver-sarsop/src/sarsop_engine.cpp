@@ -23,6 +23,34 @@ bool SarsopEngine::useParallel(size_t work) const {
   return options_.parallel && !parallel::serial() && work >= kParallelWork;
 }
 
+bool SarsopEngine::selfLoop(int node, const ActionBranch& br) const {
+  const ObservationEdge* first = tree_.edgesBegin(br);
+  return tree_.edgesEnd(br) - first == 1 && first->child == node;
+}
+
+namespace {
+// T_a = I and the same observation certain from every successor state.
+bool isStationary(const pomdp::BackupContext& context, int action) {
+  const pomdp::SparseMatrix& T = context.transition(action);
+  for (int s = 0; s < T.outerSize(); ++s) {
+    pomdp::SparseMatrix::InnerIterator it(T, s);
+    if (!it || it.col() != s || std::abs(it.value() - 1.0) > 1e-12) return false;
+    ++it;
+    if (it) return false;
+  }
+  const pomdp::SparseMatrix& O = context.observation(action);
+  int certain = -1;
+  for (int s = 0; s < O.outerSize(); ++s) {
+    pomdp::SparseMatrix::InnerIterator it(O, s);
+    if (!it || std::abs(it.value() - 1.0) > 1e-12 || (certain >= 0 && it.col() != certain)) return false;
+    certain = static_cast<int>(it.col());
+    ++it;
+    if (it) return false;
+  }
+  return true;
+}
+}  // namespace
+
 double SarsopEngine::refreshLower(int node) {
   BeliefNode& n = tree_.node(node);
   const double before = n.lower.value;
@@ -71,6 +99,9 @@ void SarsopEngine::initialise(const pomdp::Vector& initialBelief, const pomdp::S
     msg << "sarsop: the initial belief of '" << model_.name << "' is not a distribution (sum " << total << ")";
     throw ModelError(msg.str());
   }
+
+  stationary_.assign(static_cast<size_t>(model_.numActions()), 0);
+  for (int a = 0; a < model_.numActions(); ++a) stationary_[static_cast<size_t>(a)] = isStationary(context_, a);
 
   // lower bound: the blind policies, one vector per action
   for (const auto& alpha : pomdp::blindPolicyVectors(context_, 1e-9, 100000, stop))
@@ -138,6 +169,15 @@ void SarsopEngine::updateBranches(int node) {
     }
     br.qLower = br.reward + ir + g * lo;
     br.qUpper = br.reward + ir + g * up;
+    if (selfLoop(node, br)) {
+      // b_a = b: V(b) = max(r + IR + g V(b), Q(b, others)) = max((r + IR)/(1 - g), Q(b, others)),
+      // so the branch counts as "repeat a forever", exactly, for both bounds. Without this a
+      // free waiting action, whose r + g V_upper(b) beats every costly action under a loose
+      // upper bound, drew every trial into a loop at one belief.
+      const double forever = (br.reward + ir) / (1.0 - g);
+      br.qUpper = forever;
+      if (stationary_[static_cast<size_t>(a)]) br.qLower = std::max(br.qLower, forever);
+    }
   }
 }
 
@@ -186,7 +226,8 @@ void SarsopEngine::backup(int node) {
       y[s] = v;
     }
     Vector alpha = context_.reward(bestLower);
-    alpha.noalias() += context_.discount() * (context_.transition(bestLower) * y);
+    const bool forever = stationary_[static_cast<size_t>(bestLower)] && selfLoop(node, br);
+    if (!forever) alpha.noalias() += context_.discount() * (context_.transition(bestLower) * y);
     std::vector<int> choices = n.irChoices;
     if (context_.hasInformationRewards()) {
       for (size_t i = 0; i < choices.size(); ++i)
@@ -194,6 +235,8 @@ void SarsopEngine::backup(int node) {
     } else {
       choices.clear();
     }
+    // a stationary action repeated forever with these choices, from every state
+    if (forever) alpha /= 1.0 - context_.discount();
     const uint32_t j = lower_.add(alpha, bestLower, choices, node);
     BeliefNode& m = tree_.node(node);
     // the new vector's value at b is qLowerMax up to rounding; read it exactly

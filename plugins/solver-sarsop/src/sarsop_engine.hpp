@@ -89,6 +89,9 @@ class SarsopEngine {
   /// Alpha-vector backup and upper-bound update at an expanded node.
   void backup(int node);
   bool useParallel(size_t work) const;
+  /// The branch's only successor is the node itself: the action leaves this
+  /// belief as it is and observes one observation for certain.
+  bool selfLoop(int node, const ActionBranch& br) const;
   // --- sampling.cpp
   /// One trial from the root; backs up the sampled path leaf to root.
   void trial(const pomdp::Stopwatch& clock, double timeLimit);
@@ -109,6 +112,10 @@ class SarsopEngine {
   size_t sizeAtLastPrune_ = 0;
   double valueMin_ = 0, valueMax_ = 0;
   std::vector<int> path_;
+  /// Per action: T_a is the identity and one observation is certain after it
+  /// from every state, so "repeat a forever" is worth (R_a + IR)/(1 - g)
+  /// from every state (a waiting action such as POMDP-IR's doNothing).
+  std::vector<char> stationary_;
 };
 
 }  // namespace semap::sarsop

@@ -89,7 +89,13 @@ int64_t UpperBound::add(const SparseBelief& b, double value) {
   const double excess = value - b.dot(corners_);
   if (!(excess < -1e-12)) return -1;
   points_.push_back(Point{b, excess, true});
+  index(static_cast<uint32_t>(points_.size() - 1));
   return static_cast<int64_t>(points_.size() - 1);
+}
+
+void UpperBound::index(uint32_t i) {
+  const SparseBelief& b = points_[i].belief;
+  if (!b.index.empty()) byFirstState_[static_cast<size_t>(b.index.front())].push_back(i);
 }
 
 void UpperBound::kill(int64_t i) {
@@ -110,20 +116,25 @@ double UpperBound::evaluate(const SparseBelief& b, UpperCache& cache) const {
   std::vector<double>& dense = denseScratch(static_cast<int>(corners_.size()));
   for (size_t k = 0; k < b.index.size(); ++k) dense[b.index[k]] = b.mass[k];
   double best = cache.value;
-  for (size_t i = cache.checked; i < n; ++i) {
-    const Point& p = points_[i];
-    if (!p.alive) continue;
-    // the point lowers the bound only if phi > (best - cornerValue) / excess;
-    // phi only falls as states are read, so stop as soon as it cannot
-    const double need = (best - cornerValue) / p.excess;
-    if (need >= 1.0) continue;
-    double phi = 1.0;
-    const size_t m = p.belief.index.size();
-    for (size_t k = 0; k < m && phi > need; ++k) {
-      const double r = dense[p.belief.index[k]] / p.belief.mass[k];
-      if (r < phi) phi = r;
+  // the minimum over the points is the same in any order: a point skipped
+  // below could not go under the best value at the time, nor under the last
+  for (const int s : b.index) {
+    const std::vector<uint32_t>& list = byFirstState_[static_cast<size_t>(s)];
+    for (auto it = std::lower_bound(list.begin(), list.end(), cache.checked); it != list.end(); ++it) {
+      const Point& p = points_[*it];
+      if (!p.alive) continue;
+      // the point lowers the bound only if phi > (best - cornerValue) / excess;
+      // phi only falls as states are read, so stop as soon as it cannot
+      const double need = (best - cornerValue) / p.excess;
+      if (need >= 1.0) continue;
+      double phi = 1.0;
+      const size_t m = p.belief.index.size();
+      for (size_t k = 0; k < m && phi > need; ++k) {
+        const double r = dense[p.belief.index[k]] / p.belief.mass[k];
+        if (r < phi) phi = r;
+      }
+      if (phi > need) best = cornerValue + phi * p.excess;
     }
-    if (phi > need) best = cornerValue + phi * p.excess;
   }
   for (size_t k = 0; k < b.index.size(); ++k) dense[b.index[k]] = 0.0;
   cache.value = best;
@@ -146,6 +157,8 @@ std::vector<int64_t> UpperBound::compact(std::vector<uint32_t>& keptBefore) {
   keptBefore[n] = static_cast<uint32_t>(next);
   points_.resize(next);
   dead_ = 0;
+  for (auto& list : byFirstState_) list.clear();
+  for (size_t i = 0; i < next; ++i) index(static_cast<uint32_t>(i));
   return map;
 }
 

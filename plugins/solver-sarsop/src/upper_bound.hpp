@@ -8,6 +8,9 @@
 // is marked dead and skipped, and the store is compacted when the dead
 // outnumber the living. Beliefs keep incremental caches as for the lower bound:
 // every point is a valid bound, so a cached minimum never needs to be raised.
+// A point can lower the bound at b only if its support lies in b's (else
+// phi = 0), so points are indexed by the first state of their support and an
+// evaluation reads only the lists of b's own states.
 
 #include <cstdint>
 #include <limits>
@@ -52,7 +55,8 @@ class UpperBound {
  public:
   UpperBound() = default;
   /// Starts from corner values V_c(s).
-  explicit UpperBound(Vector corners) : corners_(std::move(corners)) {}
+  explicit UpperBound(Vector corners)
+      : corners_(std::move(corners)), byFirstState_(static_cast<size_t>(corners_.size())) {}
 
   const Vector& corners() const { return corners_; }
   size_t size() const { return points_.size(); }
@@ -80,8 +84,10 @@ class UpperBound {
     double excess;  // v_i - V_c.b_i (< 0)
     bool alive;
   };
+  void index(uint32_t i);
   Vector corners_;
   std::vector<Point> points_;
+  std::vector<std::vector<uint32_t>> byFirstState_;  ///< per state, increasing indices of the points starting there
   size_t dead_ = 0;
 };
 
