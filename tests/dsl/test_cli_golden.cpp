@@ -85,6 +85,21 @@ TEST(SemapCheck, GoodFileExitsZeroWithASummary) {
   EXPECT_NE(r.output.find("scenario 'dynamic' (260 steps, 4 moves"), std::string::npos) << r.output;
 }
 
+TEST(SemapCheck, TheRoomsExampleIsCleanAndHasTheSizesItsHeaderGives) {
+  // examples/rooms/rooms.world backs the solver benchmark of docs/solvers.md
+  const std::string file = kSource + "/examples/rooms/rooms.world";
+  CliRun check = runCli("check " + file);
+  EXPECT_EQ(check.status, 0) << check.output;
+  EXPECT_EQ(check.output.find("warning"), std::string::npos) << check.output;
+  CliRun stats = runCli("stats " + file);
+  EXPECT_EQ(stats.status, 0) << stats.output;
+  for (const std::string row :
+       {"study                   72", "workshop               648", "kitchen               5832",
+        "pantry                 500", "office               14406"}) {
+    EXPECT_NE(stats.output.find(row), std::string::npos) << row << "\n" << stats.output;
+  }
+}
+
 TEST(SemapCheck, ScenarioSelection) {
   CliRun r = runCli("check --scenario fig4h " + kSource + "/examples/apartment/carry.world");
   EXPECT_EQ(r.status, 0) << r.output;
