@@ -28,24 +28,20 @@ bool SarsopEngine::selfLoop(int node, const ActionBranch& br) const {
   return tree_.edgesEnd(br) - first == 1 && first->child == node;
 }
 
+bool SarsopEngine::waitsForever(int node, int action) const {
+  return stationary_[static_cast<size_t>(action)] && selfLoop(node, tree_.branch(node, action));
+}
+
 namespace {
-// T_a = I and the same observation certain from every successor state.
+// T_a = I and one observation possible after a (the model's rows sum to 1,
+// so it is certain from every state).
 bool isStationary(const pomdp::BackupContext& context, int action) {
+  if (context.possibleObservations(action).size() != 1) return false;
   const pomdp::SparseMatrix& T = context.transition(action);
   for (int s = 0; s < T.outerSize(); ++s) {
     pomdp::SparseMatrix::InnerIterator it(T, s);
     if (!it || it.col() != s || std::abs(it.value() - 1.0) > 1e-12) return false;
-    ++it;
-    if (it) return false;
-  }
-  const pomdp::SparseMatrix& O = context.observation(action);
-  int certain = -1;
-  for (int s = 0; s < O.outerSize(); ++s) {
-    pomdp::SparseMatrix::InnerIterator it(O, s);
-    if (!it || std::abs(it.value() - 1.0) > 1e-12 || (certain >= 0 && it.col() != certain)) return false;
-    certain = static_cast<int>(it.col());
-    ++it;
-    if (it) return false;
+    if (++it) return false;
   }
   return true;
 }
@@ -176,7 +172,7 @@ void SarsopEngine::updateBranches(int node) {
       // upper bound, drew every trial into a loop at one belief.
       const double forever = (br.reward + ir) / (1.0 - g);
       br.qUpper = forever;
-      if (stationary_[static_cast<size_t>(a)]) br.qLower = std::max(br.qLower, forever);
+      if (waitsForever(node, a)) br.qLower = std::max(br.qLower, forever);
     }
   }
 }
@@ -226,7 +222,7 @@ void SarsopEngine::backup(int node) {
       y[s] = v;
     }
     Vector alpha = context_.reward(bestLower);
-    const bool forever = stationary_[static_cast<size_t>(bestLower)] && selfLoop(node, br);
+    const bool forever = waitsForever(node, bestLower);
     if (!forever) alpha.noalias() += context_.discount() * (context_.transition(bestLower) * y);
     std::vector<int> choices = n.irChoices;
     if (context_.hasInformationRewards()) {

@@ -92,6 +92,9 @@ class SarsopEngine {
   /// The branch's only successor is the node itself: the action leaves this
   /// belief as it is and observes one observation for certain.
   bool selfLoop(int node, const ActionBranch& br) const;
+  /// A self-loop of a stationary action: "repeat it forever" is a real
+  /// policy from every state, so the lower bound may use it too.
+  bool waitsForever(int node, int action) const;
   // --- sampling.cpp
   /// One trial from the root; backs up the sampled path leaf to root.
   void trial(const pomdp::Stopwatch& clock, double timeLimit);
