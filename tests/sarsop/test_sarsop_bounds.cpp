@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+#include <random>
+
 #include "belief_tree.hpp"
 #include "lower_bound.hpp"
 #include "sarsop_engine.hpp"
@@ -118,6 +122,132 @@ TEST(SarsopLowerBound, IncrementalCacheMatchesFullScanAndCompaction) {
   EXPECT_EQ(lb.action(0), 1);
   LowerCache fresh;
   EXPECT_DOUBLE_EQ(lb.evaluate(b, fresh), 1.5);
+}
+
+namespace {
+// A random belief over `states` states whose support is a random subset of
+// about `fill` of them; masses spread over many orders of magnitude (with a
+// few near the subnormal range) as after long observation sequences.
+SparseBelief randomBelief(std::mt19937_64& rng, int states, double fill) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  pomdp::Vector v = pomdp::Vector::Zero(states);
+  for (int s = 0; s < states; ++s) {
+    if (u(rng) >= fill) continue;
+    const double x = u(rng);
+    v[s] = x < 0.05 ? 1e-300 * (1 + x) : std::pow(10.0, -12.0 * u(rng)) * (0.5 + x);
+  }
+  if (v.sum() == 0) v[static_cast<Eigen::Index>(rng() % static_cast<uint64_t>(states))] = 1;
+  return SparseBelief(v / v.sum());
+}
+
+// alpha_j . b as the store defines it: over the support in order, four states
+// at a time, (((0 + g_0) + g_1) + ...), g = m0 a(s0) + m1 a(s1) + m2 a(s2) + m3 a(s3)
+double storeDot(const LowerBound& lb, uint32_t j, const SparseBelief& b) {
+  double v = 0;
+  size_t k = 0;
+  const size_t n = b.size();
+  for (; k + 4 <= n; k += 4)
+    v += b.mass[k] * lb.at(b.index[k], j) + b.mass[k + 1] * lb.at(b.index[k + 1], j) +
+         b.mass[k + 2] * lb.at(b.index[k + 2], j) + b.mass[k + 3] * lb.at(b.index[k + 3], j);
+  for (; k < n; ++k) v += b.mass[k] * lb.at(b.index[k], j);
+  return v;
+}
+}  // namespace
+
+TEST(SarsopLowerBound, BatchedAndSingleEvaluationsAgreeToTheBitWithAPlainScan) {
+  // 2 500 vectors: past one column block of the batched scan (1 024), and not
+  // a multiple of its eight-vector tiles; beliefs that have seen different
+  // prefixes of the store, as a batch of tree nodes has
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> gauss(0.0, 3.0);
+  const int S = 61;
+  LowerBound lb(S);
+  std::vector<SparseBelief> beliefs;
+  for (int i = 0; i < 40; ++i) beliefs.push_back(randomBelief(rng, S, i % 3 == 0 ? 1.0 : 0.3));
+  std::vector<LowerCache> single(beliefs.size()), batched(beliefs.size());
+  std::vector<const SparseBelief*> bp;
+  std::vector<LowerCache*> cp;
+  for (size_t i = 0; i < beliefs.size(); ++i) {
+    bp.push_back(&beliefs[i]);
+    cp.push_back(&batched[i]);
+  }
+  pomdp::Vector alpha(S);
+  for (int j = 0; j < 2500; ++j) {
+    for (int s = 0; s < S; ++s) alpha[s] = gauss(rng);
+    lb.add(alpha, j % 4, {}, -1);
+    // some beliefs catch up along the way, in both forms
+    if (j % 700 == 13) {
+      for (size_t i = 0; i < beliefs.size(); i += 3) lb.evaluate(beliefs[i], single[i]);
+      for (size_t i = 0; i < beliefs.size(); i += 3) lb.evaluate(&bp[i], &cp[i], 1);
+    }
+  }
+  lb.evaluate(bp.data(), cp.data(), bp.size());
+  for (size_t i = 0; i < beliefs.size(); ++i) {
+    const double v = lb.evaluate(beliefs[i], single[i]);
+    double expected = -std::numeric_limits<double>::infinity();
+    uint32_t best = 0;
+    for (uint32_t j = 0; j < lb.size(); ++j) {
+      const double x = storeDot(lb, j, beliefs[i]);
+      if (x > expected) {
+        expected = x;
+        best = j;
+      }
+    }
+    EXPECT_EQ(v, expected) << "belief " << i;
+    EXPECT_EQ(single[i].best, best) << "belief " << i;
+    EXPECT_EQ(batched[i].value, expected) << "belief " << i;
+    EXPECT_EQ(batched[i].best, best) << "belief " << i;
+    EXPECT_EQ(batched[i].checked, lb.size());
+    EXPECT_NEAR(lb.dot(best, beliefs[i]), expected, 1e-9);  // and it is the dot product
+  }
+}
+
+TEST(SarsopUpperBound, SawtoothEqualsAPlainMinimumOverAllPointsToTheBit) {
+  // The evaluation rejects most points by a multiplication test and reads
+  // only the points whose support starts inside the belief's; its value must
+  // still be exactly min(corner, min_i corner + phi_i excess_i) with phi_i the
+  // rounded quotients' minimum, including for points equal to the belief
+  // (phi = 1, ties at the threshold) and masses near the subnormal range.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int S = 24;
+  pomdp::Vector corners(S);
+  for (int s = 0; s < S; ++s) corners[s] = 5 + 10 * u(rng);
+  UpperBound ub(corners);
+  std::vector<SparseBelief> pointBeliefs;
+  std::vector<double> excess;
+  std::vector<SparseBelief> probes;
+  for (int i = 0; i < 30; ++i) probes.push_back(randomBelief(rng, S, i % 2 ? 1.0 : 0.5));
+  for (int i = 0; i < 3000; ++i) {
+    // a third of the points are probes themselves or mixtures close to them
+    SparseBelief b = randomBelief(rng, S, 0.15 + 0.85 * u(rng));
+    if (i % 3 == 0) b = probes[static_cast<size_t>(i) % probes.size()];
+    const double value = b.dot(corners) - (0.1 + 4 * u(rng));
+    // and every fifth comes back with a value a hair lower, so that the
+    // later copy wins by a few ulps of the threshold the fast test uses
+    for (int copy = 0; copy < (i % 5 == 0 ? 4 : 1); ++copy) {
+      const double v = value - copy * 3e-14 * std::abs(value);
+      if (ub.add(b, v) < 0) continue;
+      pointBeliefs.push_back(b);
+      excess.push_back(v - b.dot(corners));
+    }
+  }
+  ASSERT_GT(pointBeliefs.size(), 2500u);
+  for (size_t t = 0; t < probes.size(); ++t) {
+    const SparseBelief& b = probes[t];
+    const pomdp::Vector dense = b.dense(S);
+    const double corner = b.dot(corners);
+    double expected = corner;
+    for (size_t i = 0; i < pointBeliefs.size(); ++i) {
+      double phi = 1.0;
+      for (size_t k = 0; k < pointBeliefs[i].size(); ++k)
+        phi = std::min(phi, dense[pointBeliefs[i].index[k]] / pointBeliefs[i].mass[k]);
+      if (phi > 0) expected = std::min(expected, corner + phi * excess[i]);
+    }
+    UpperCache cache;
+    EXPECT_EQ(ub.evaluate(b, cache), expected) << "probe " << t;
+    EXPECT_LT(expected, corner) << "probe " << t;  // the probe's own points lower it
+  }
 }
 
 TEST(SarsopTree, IdenticalBeliefsShareANode) {

@@ -1,20 +1,15 @@
 #include "lower_bound.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 namespace semap::sarsop {
 
-namespace {
-// Scratch for incremental evaluation, one per thread (evaluations run in
-// parallel over beliefs).
-std::vector<double>& scratch() {
-  thread_local std::vector<double> buffer;
-  return buffer;
-}
-}  // namespace
-
 void LowerBound::grow() {
-  const size_t newCapacity = std::max<size_t>(16, capacity_ * 2);
+  // Rows a power of two of bytes apart would all fall into the same cache
+  // sets, and an evaluation reads a few dozen rows side by side: one cache
+  // line more keeps them apart.
+  const size_t newCapacity = std::max<size_t>(16, capacity_ * 2) + 8;
   std::vector<double> next(static_cast<size_t>(numStates_) * newCapacity, 0.0);
   const size_t n = actions_.size();
   for (int s = 0; s < numStates_; ++s)
@@ -33,43 +28,101 @@ uint32_t LowerBound::add(const Vector& values, int action, const std::vector<int
   return static_cast<uint32_t>(j);
 }
 
-double LowerBound::evaluate(const SparseBelief& b, LowerCache& cache) const {
-  const size_t n = actions_.size();
-  if (cache.checked >= n) return cache.value;
-  const size_t from = cache.checked, count = n - from;
-  std::vector<double>& acc = scratch();
-  acc.assign(count, 0.0);
-  double* __restrict out = acc.data();
-  const double* base = data_.data() + from;
+namespace {
+// Two doubles with element-wise arithmetic (the GCC/Clang vector extension,
+// SSE2's register width): each lane rounds exactly as the scalar expression.
+typedef double Packet __attribute__((vector_size(2 * sizeof(double))));
+inline Packet load(const double* p) {
+  Packet v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline Packet broadcast(double x) { return Packet{x, x}; }
+}  // namespace
+
+void LowerBound::scan(const SparseBelief& b, size_t from, size_t to, LowerCache& cache) const {
+  // Every value is summed over the support in its order, four states at a
+  // time, v = (((0 + g_0) + g_1) + ...), g = m0 a(s0) + m1 a(s1) + m2 a(s2)
+  // + m3 a(s3): the one summation of every evaluation, vectorised or not, so
+  // all of them agree to the bit. Eight vectors at a time, their partial sums
+  // in registers; the maximum on the fly, the first index on ties.
+  const double* base = data_.data();
   const size_t support = b.index.size();
   const int* index = b.index.data();
   const double* mass = b.mass.data();
-  // four states of the support per pass over the accumulator: the loop is
-  // bound by loads and stores of `out`, not by arithmetic
-  size_t k = 0;
-  for (; k + 4 <= support; k += 4) {
-    const double m0 = mass[k], m1 = mass[k + 1], m2 = mass[k + 2], m3 = mass[k + 3];
-    const double* __restrict r0 = base + static_cast<size_t>(index[k]) * capacity_;
-    const double* __restrict r1 = base + static_cast<size_t>(index[k + 1]) * capacity_;
-    const double* __restrict r2 = base + static_cast<size_t>(index[k + 2]) * capacity_;
-    const double* __restrict r3 = base + static_cast<size_t>(index[k + 3]) * capacity_;
-#pragma GCC ivdep
-    for (size_t j = 0; j < count; ++j) out[j] += m0 * r0[j] + m1 * r1[j] + m2 * r2[j] + m3 * r3[j];
-  }
-  for (; k < support; ++k) {
-    const double m = mass[k];
-    const double* __restrict r = base + static_cast<size_t>(index[k]) * capacity_;
-#pragma GCC ivdep
-    for (size_t j = 0; j < count; ++j) out[j] += m * r[j];
-  }
-  for (size_t j = 0; j < count; ++j) {
-    if (out[j] > cache.value) {
-      cache.value = out[j];
-      cache.best = static_cast<uint32_t>(from + j);
+  auto take = [&cache](double v, size_t j) {
+    if (v > cache.value) {
+      cache.value = v;
+      cache.best = static_cast<uint32_t>(j);
     }
+  };
+  constexpr size_t W = 8;
+  size_t j0 = from;
+  for (; j0 + W <= to; j0 += W) {
+    Packet a0{}, a1{}, a2{}, a3{};
+    size_t k = 0;
+    for (; k + 4 <= support; k += 4) {
+      const Packet m0 = broadcast(mass[k]), m1 = broadcast(mass[k + 1]), m2 = broadcast(mass[k + 2]),
+                   m3 = broadcast(mass[k + 3]);
+      const double* r0 = base + static_cast<size_t>(index[k]) * capacity_ + j0;
+      const double* r1 = base + static_cast<size_t>(index[k + 1]) * capacity_ + j0;
+      const double* r2 = base + static_cast<size_t>(index[k + 2]) * capacity_ + j0;
+      const double* r3 = base + static_cast<size_t>(index[k + 3]) * capacity_ + j0;
+      a0 += m0 * load(r0) + m1 * load(r1) + m2 * load(r2) + m3 * load(r3);
+      a1 += m0 * load(r0 + 2) + m1 * load(r1 + 2) + m2 * load(r2 + 2) + m3 * load(r3 + 2);
+      a2 += m0 * load(r0 + 4) + m1 * load(r1 + 4) + m2 * load(r2 + 4) + m3 * load(r3 + 4);
+      a3 += m0 * load(r0 + 6) + m1 * load(r1 + 6) + m2 * load(r2 + 6) + m3 * load(r3 + 6);
+    }
+    for (; k < support; ++k) {
+      const Packet m = broadcast(mass[k]);
+      const double* r = base + static_cast<size_t>(index[k]) * capacity_ + j0;
+      a0 += m * load(r);
+      a1 += m * load(r + 2);
+      a2 += m * load(r + 4);
+      a3 += m * load(r + 6);
+    }
+    double acc[W];
+    std::memcpy(acc, &a0, sizeof a0);
+    std::memcpy(acc + 2, &a1, sizeof a1);
+    std::memcpy(acc + 4, &a2, sizeof a2);
+    std::memcpy(acc + 6, &a3, sizeof a3);
+    for (size_t t = 0; t < W; ++t) take(acc[t], j0 + t);
   }
+  for (size_t j = j0; j < to; ++j) {
+    double v = 0;
+    size_t k = 0;
+    for (; k + 4 <= support; k += 4)
+      v += mass[k] * at(index[k], static_cast<uint32_t>(j)) + mass[k + 1] * at(index[k + 1], static_cast<uint32_t>(j)) +
+           mass[k + 2] * at(index[k + 2], static_cast<uint32_t>(j)) +
+           mass[k + 3] * at(index[k + 3], static_cast<uint32_t>(j));
+    for (; k < support; ++k) v += mass[k] * at(index[k], static_cast<uint32_t>(j));
+    take(v, j);
+  }
+}
+
+double LowerBound::evaluate(const SparseBelief& b, LowerCache& cache) const {
+  const size_t n = actions_.size();
+  if (cache.checked >= n) return cache.value;
+  scan(b, cache.checked, n, cache);
   cache.checked = static_cast<uint32_t>(n);
   return cache.value;
+}
+
+void LowerBound::evaluate(const SparseBelief* const* beliefs, LowerCache* const* caches, size_t count) const {
+  // a block's rows for a support of a few dozen states stay in L2 while every
+  // belief of the batch reads them
+  constexpr size_t kBlock = 1024;
+  const size_t n = actions_.size();
+  size_t from = n;
+  for (size_t i = 0; i < count; ++i) from = std::min<size_t>(from, caches[i]->checked);
+  for (size_t j0 = from; j0 < n; j0 += kBlock) {
+    const size_t j1 = std::min(n, j0 + kBlock);
+    for (size_t i = 0; i < count; ++i) {
+      const size_t start = std::max<size_t>(j0, caches[i]->checked);
+      if (start < j1) scan(*beliefs[i], start, j1, *caches[i]);
+    }
+  }
+  for (size_t i = 0; i < count; ++i) caches[i]->checked = std::max(caches[i]->checked, static_cast<uint32_t>(n));
 }
 
 double LowerBound::dot(uint32_t j, const SparseBelief& b) const {

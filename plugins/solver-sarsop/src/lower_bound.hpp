@@ -43,6 +43,12 @@ class LowerBound {
   /// Brings `cache` up to date with the vectors added since it was last used
   /// and returns V(b). Thread-safe for distinct caches (no writes to the store).
   double evaluate(const SparseBelief& b, LowerCache& cache) const;
+  /// evaluate() for many beliefs at once, with the same results to the bit:
+  /// Gamma is read in blocks of columns, each block once for all of them
+  /// while it is in cache, instead of once per belief (the store is many
+  /// megabytes, and a node's expansion reads it for each of its |A||O|
+  /// children). Thread-safe for distinct caches.
+  void evaluate(const SparseBelief* const* beliefs, LowerCache* const* caches, size_t count) const;
   /// alpha_j . b.
   double dot(uint32_t j, const SparseBelief& b) const;
   /// alpha_j(s).
@@ -65,6 +71,10 @@ class LowerBound {
 
  private:
   void grow();
+  /// Raises `cache` to the best of alpha_j . b over j in [from, to), the
+  /// first index on ties (the one summation order of every evaluation, so
+  /// that batched and single ones agree to the bit).
+  void scan(const SparseBelief& b, size_t from, size_t to, LowerCache& cache) const;
 
   int numStates_;
   size_t capacity_ = 0;

@@ -66,17 +66,10 @@ void SarsopEngine::prune(const pomdp::Stopwatch& clock, double timeLimit) {
   }
   order.swap(sampled);
   // every such belief's best vector, brought up to date (independent per belief)
-  auto refresh = [&](size_t k) {
-    BeliefNode& node = tree_.node(order[k]);
-    lower_.evaluate(node.belief, node.lower);
-  };
   size_t work = 0;
   for (int i : order) work += tree_.node(i).belief.size();
   work *= std::max<size_t>(1, n - sizeAtLastPrune_);
-  if (useParallel(work))
-    parallel::forEach(0, order.size(), refresh);
-  else
-    for (size_t k = 0; k < order.size(); ++k) refresh(k);
+  lowerBatch(order, useParallel(work));
   for (int i : order) {
     BeliefNode& node = tree_.node(i);
     bins_.update(node, node.lower.value);

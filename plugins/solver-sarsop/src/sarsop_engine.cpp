@@ -47,6 +47,27 @@ bool isStationary(const pomdp::BackupContext& context, int action) {
 }
 }  // namespace
 
+void SarsopEngine::lowerBatch(const std::vector<int>& nodes, bool parallel) {
+  // one expansion's children (|A| |O| of them at most) fit one batch
+  constexpr size_t kBatch = 32;
+  const size_t batches = (nodes.size() + kBatch - 1) / kBatch;
+  auto run = [&](size_t k) {
+    const SparseBelief* beliefs[kBatch];
+    LowerCache* caches[kBatch];
+    const size_t begin = k * kBatch, end = std::min(nodes.size(), begin + kBatch);
+    for (size_t i = begin; i < end; ++i) {
+      BeliefNode& n = tree_.node(nodes[i]);
+      beliefs[i - begin] = &n.belief;
+      caches[i - begin] = &n.lower;
+    }
+    lower_.evaluate(beliefs, caches, end - begin);
+  };
+  if (parallel && batches > 1)
+    parallel::forEach(0, batches, run);
+  else
+    for (size_t k = 0; k < batches; ++k) run(k);
+}
+
 double SarsopEngine::refreshLower(int node) {
   BeliefNode& n = tree_.node(node);
   const double before = n.lower.value;
@@ -70,9 +91,9 @@ double SarsopEngine::lowerAt(const SparseBelief& b) const {
   return lower_.evaluate(b, cache);
 }
 
-void SarsopEngine::initialiseNode(int node) {
+void SarsopEngine::initialiseNode(int node, bool withLower) {
   BeliefNode& n = tree_.node(node);
-  lower_.evaluate(n.belief, n.lower);
+  if (withLower) lower_.evaluate(n.belief, n.lower);
   upper_.evaluate(n.belief, n.upper);
   if (context_.hasInformationRewards()) n.irValue = pomdp::bestInformationChoices(context_, n.belief, n.irChoices);
 }
@@ -137,14 +158,16 @@ void SarsopEngine::expand(int node) {
   const size_t support = tree_.node(node).belief.size();
   const std::vector<int> created =
       tree_.expand(node, context_, useParallel(support * static_cast<size_t>(tree_.numActions()) * 8));
-  auto init = [&](size_t k) { initialiseNode(created[k]); };
+  auto init = [&](size_t k) { initialiseNode(created[k], false); };
   size_t work = 0;
   for (int c : created) work += tree_.node(c).belief.size();
   work *= std::max<size_t>(1, lower_.size());
-  if (useParallel(work))
+  const bool parallel = useParallel(work);
+  if (parallel)
     parallel::forEach(0, created.size(), init);
   else
     for (size_t k = 0; k < created.size(); ++k) init(k);
+  lowerBatch(created, parallel);
   for (int c : created) {
     BeliefNode& n = tree_.node(c);
     bins_.insert(n, n.upper.value, n.lower.value);

@@ -80,7 +80,14 @@ class SarsopEngine {
   // --- sarsop_engine.cpp
   void initialise(const pomdp::Vector& initialBelief, const pomdp::Stopwatch& clock,
                   const pomdp::Termination& termination);
-  void initialiseNode(int node);
+  /// The bounds and IR choices of a new node; the lower bound only if
+  /// `withLower` (else left to a batched lowerBatch()).
+  void initialiseNode(int node, bool withLower = true);
+  /// Brings the lower-bound caches of `nodes` up to date, reading Gamma once
+  /// per batch of beliefs (LowerBound's batched evaluate); in parallel over
+  /// batches when `parallel`. The same values as node-by-node evaluation.
+  /// Deep-sampling bins are left to the caller.
+  void lowerBatch(const std::vector<int>& nodes, bool parallel);
   double refreshLower(int node);
   double refreshUpper(int node);
   void expand(int node);

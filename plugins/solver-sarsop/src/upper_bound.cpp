@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace semap::sarsop {
 
@@ -14,6 +15,10 @@ std::vector<double>& denseScratch(int numStates) {
   if (buffer.size() < static_cast<size_t>(numStates)) buffer.assign(static_cast<size_t>(numStates), 0.0);
   return buffer;
 }
+
+// Masses and thresholds below this skip the fast rejection test of evaluate()
+// (its rounding-error bound needs normal numbers).
+constexpr double kNormalFloor = 1e-290;
 
 // Per state, the reward the IR factors can add at most: each factor's best
 // commit reward there, or 0 (null).
@@ -87,21 +92,28 @@ Eigen::MatrixXd fastInformedBound(const pomdp::BackupContext& context, double to
 
 int64_t UpperBound::add(const SparseBelief& b, double value) {
   const double excess = value - b.dot(corners_);
-  if (!(excess < -1e-12)) return -1;
-  points_.push_back(Point{b, excess, true});
+  if (!(excess < -1e-12) || b.index.empty()) return -1;
+  Point point{{}, b.index.front(), 0, 0.0, excess, true, true};
+  point.entries.reserve(b.index.size());
+  for (size_t k = 0; k < b.index.size(); ++k) {
+    point.entries.push_back(Entry{b.index[k], b.mass[k]});
+    point.normal = point.normal && b.mass[k] >= kNormalFloor;
+  }
+  std::stable_sort(point.entries.begin(), point.entries.end(),
+                   [](const Entry& x, const Entry& y) { return x.mass > y.mass; });
+  point.topState = point.entries.front().state;
+  point.topMass = point.entries.front().mass;
+  points_.push_back(std::move(point));
   index(static_cast<uint32_t>(points_.size() - 1));
   return static_cast<int64_t>(points_.size() - 1);
 }
 
-void UpperBound::index(uint32_t i) {
-  const SparseBelief& b = points_[i].belief;
-  if (!b.index.empty()) byFirstState_[static_cast<size_t>(b.index.front())].push_back(i);
-}
+void UpperBound::index(uint32_t i) { byFirstState_[static_cast<size_t>(points_[i].firstState)].push_back(i); }
 
 void UpperBound::kill(int64_t i) {
   if (i < 0 || static_cast<size_t>(i) >= points_.size() || !points_[i].alive) return;
   points_[i].alive = false;
-  points_[i].belief = SparseBelief{};
+  points_[i].entries = std::vector<Entry>{};
   ++dead_;
 }
 
@@ -116,23 +128,34 @@ double UpperBound::evaluate(const SparseBelief& b, UpperCache& cache) const {
   std::vector<double>& dense = denseScratch(static_cast<int>(corners_.size()));
   for (size_t k = 0; k < b.index.size(); ++k) dense[b.index[k]] = b.mass[k];
   double best = cache.value;
-  // the minimum over the points is the same in any order: a point skipped
-  // below could not go under the best value at the time, nor under the last
+  // The point lowers the bound only if phi = min_s b(s)/b_i(s) > need =
+  // (best - cornerValue) / excess. A first pass, by multiplication, rejects
+  // the point as soon as one state shows b(s)/b_i(s) < need: the threshold is
+  // lowered by 4 ulps so that b(s) < t b_i(s) in floating point implies that
+  // the rounded quotient is below need too, so the pass rejects only points
+  // that the exact test rejects. (Near the subnormal range that bound fails;
+  // such points skip the pass.) The few points it lets through get the exact
+  // minimum ratio. The minimum over the points is the same in any order: a
+  // point skipped could not go under the best value at the time, nor under
+  // the last.
+  constexpr double kShrink = 1.0 - 4.0 * std::numeric_limits<double>::epsilon();
   for (const int s : b.index) {
     const std::vector<uint32_t>& list = byFirstState_[static_cast<size_t>(s)];
     for (auto it = std::lower_bound(list.begin(), list.end(), cache.checked); it != list.end(); ++it) {
       const Point& p = points_[*it];
       if (!p.alive) continue;
-      // the point lowers the bound only if phi > (best - cornerValue) / excess;
-      // phi only falls as states are read, so stop as soon as it cannot
       const double need = (best - cornerValue) / p.excess;
       if (need >= 1.0) continue;
-      double phi = 1.0;
-      const size_t m = p.belief.index.size();
-      for (size_t k = 0; k < m && phi > need; ++k) {
-        const double r = dense[p.belief.index[k]] / p.belief.mass[k];
-        if (r < phi) phi = r;
+      if (p.normal && need >= kNormalFloor) {
+        const double threshold = need * kShrink;
+        if (dense[p.topState] < threshold * p.topMass) continue;
+        const Entry* const end = p.entries.data() + p.entries.size();
+        const Entry* e = p.entries.data() + 1;
+        while (e != end && !(dense[e->state] < threshold * e->mass)) ++e;
+        if (e != end) continue;
       }
+      double phi = 1.0;
+      for (const Entry& x : p.entries) phi = std::min(phi, dense[x.state] / x.mass);
       if (phi > need) best = cornerValue + phi * p.excess;
     }
   }

@@ -79,10 +79,23 @@ class UpperBound {
   std::vector<int64_t> compact(std::vector<uint32_t>& keptBefore);
 
  private:
+  /// One state of a point's support. A point keeps its support ordered by
+  /// decreasing mass: the state it weighs most is the likeliest to give the
+  /// smallest ratio b(s)/b_i(s), so most points that cannot lower the bound
+  /// are told apart after one or two states (the minimum itself does not
+  /// depend on the order).
+  struct Entry {
+    int state;
+    double mass;
+  };
   struct Point {
-    SparseBelief belief;
+    std::vector<Entry> entries;  // by decreasing mass, then increasing state
+    int firstState;              // the smallest state of the support (the index's key)
+    int topState;                // entries[0], kept here so that most tests read no further
+    double topMass;
     double excess;  // v_i - V_c.b_i (< 0)
     bool alive;
+    bool normal;  // every mass is a normal number (the fast test's error bound holds)
   };
   void index(uint32_t i);
   Vector corners_;
