@@ -2,10 +2,16 @@
 // time budget and prints a table beside the reference SARSOP's 10 s bounds
 // (../shared/benchmarks/pomdp/VALUES.md). Not a test: no assertions.
 //   sarsop_bench [--time S] [--threads N] [--precision P] [--trace] [--set k=v] [problem ...]
+//   sarsop_bench --kernels   the bound evaluations alone against plain scans, in one run (ratios)
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
+#include <limits>
 #include <map>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -13,6 +19,7 @@
 #include "sarsop_models.hpp"
 #include "semap/core/parallel.hpp"
 #include "semap/pomdp/io.hpp"
+#include "upper_bound.hpp"
 
 using namespace semap;
 
@@ -41,6 +48,164 @@ std::string stem(const std::string& file) {
   const size_t slash = s.rfind('/');
   return slash == std::string::npos ? s : s.substr(slash + 1);
 }
+// ---- --kernels: the bound evaluations against plain scans ---------------------
+//
+// The shapes are the apartment kitchen's after 5 000 trials (54 states, the
+// robot's place known, so a support of 27; about 20 000 vectors and 20 000
+// sawtooth points), where the two evaluations were 93 % of a solve. The
+// baselines are the straightforward scans the engine used before 2026-12-25:
+// for Gamma a row-by-row pass per belief over an accumulator; for the
+// sawtooth one division per state in state order with an early exit. Both
+// sides must give the same values to the bit (checked).
+
+double secondsOf(const std::function<void()>& f, int& reps) {
+  using Clock = std::chrono::steady_clock;
+  reps = 0;
+  const auto start = Clock::now();
+  double elapsed = 0;
+  do {
+    f();
+    ++reps;
+    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  } while (elapsed < 0.5);
+  return elapsed / reps;
+}
+
+sarsop::SparseBelief kernelBelief(std::mt19937_64& rng, int block, int blockSize) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  pomdp::Vector v = pomdp::Vector::Zero(2 * blockSize);
+  for (int s = 0; s < blockSize; ++s) v[block * blockSize + s] = std::pow(10.0, -6.0 * u(rng));
+  return sarsop::SparseBelief(v / v.sum());
+}
+
+int runKernels() {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> gauss(5.0, 2.0);
+  const int half = 27, S = 2 * half;
+  const size_t vectors = 20000, points = 20000, batch = 32;
+  sarsop::LowerBound lb(S);
+  pomdp::Vector alpha(S);
+  for (size_t j = 0; j < vectors; ++j) {
+    for (int s = 0; s < S; ++s) alpha[s] = gauss(rng);
+    lb.add(alpha, 0, {}, -1);
+  }
+  std::vector<sarsop::SparseBelief> beliefs;
+  for (size_t i = 0; i < batch; ++i) beliefs.push_back(kernelBelief(rng, 0, half));
+
+  // Gamma: plain row-by-row pass, one belief at a time
+  std::vector<double> acc(vectors);
+  std::vector<double> plainValue(batch);
+  auto plainLower = [&] {
+    for (size_t i = 0; i < batch; ++i) {
+      const sarsop::SparseBelief& b = beliefs[i];
+      std::fill(acc.begin(), acc.end(), 0.0);
+      size_t k = 0;
+      for (; k + 4 <= b.size(); k += 4) {
+        const double *r0 = lb.row(b.index[k]), *r1 = lb.row(b.index[k + 1]), *r2 = lb.row(b.index[k + 2]),
+                     *r3 = lb.row(b.index[k + 3]);
+        for (size_t j = 0; j < vectors; ++j)
+          acc[j] += b.mass[k] * r0[j] + b.mass[k + 1] * r1[j] + b.mass[k + 2] * r2[j] + b.mass[k + 3] * r3[j];
+      }
+      for (; k < b.size(); ++k) {
+        const double* r = lb.row(b.index[k]);
+        for (size_t j = 0; j < vectors; ++j) acc[j] += b.mass[k] * r[j];
+      }
+      double best = -std::numeric_limits<double>::infinity();
+      for (size_t j = 0; j < vectors; ++j) best = std::max(best, acc[j]);
+      plainValue[i] = best;
+    }
+  };
+  std::vector<sarsop::LowerCache> caches(batch);
+  auto singleLower = [&] {
+    for (size_t i = 0; i < batch; ++i) {
+      caches[i] = sarsop::LowerCache{};
+      lb.evaluate(beliefs[i], caches[i]);
+    }
+  };
+  std::vector<const sarsop::SparseBelief*> bp;
+  std::vector<sarsop::LowerCache*> cp;
+  for (size_t i = 0; i < batch; ++i) {
+    bp.push_back(&beliefs[i]);
+    cp.push_back(&caches[i]);
+  }
+  auto batchedLower = [&] {
+    for (auto& c : caches) c = sarsop::LowerCache{};
+    lb.evaluate(bp.data(), cp.data(), batch);
+  };
+
+  // sawtooth: points over both halves of the state space (the robot at one
+  // place or the other), probes in one half
+  pomdp::Vector corners(S);
+  for (int s = 0; s < S; ++s) corners[s] = 12 + gauss(rng);
+  sarsop::UpperBound ub(corners);
+  struct PlainPoint {
+    sarsop::SparseBelief belief;
+    double excess;
+  };
+  std::vector<std::vector<PlainPoint>> byFirst(static_cast<size_t>(S));
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (size_t i = 0; i < points; ++i) {
+    const sarsop::SparseBelief b = kernelBelief(rng, static_cast<int>(i % 2), half);
+    const double value = b.dot(corners) - (0.05 + 3 * u(rng));
+    if (ub.add(b, value) < 0) continue;
+    byFirst[static_cast<size_t>(b.index.front())].push_back(PlainPoint{b, value - b.dot(corners)});
+  }
+  std::vector<sarsop::SparseBelief> probes;
+  for (size_t i = 0; i < batch; ++i) probes.push_back(kernelBelief(rng, 0, half));
+  std::vector<double> plainUpper(batch), fastUpper(batch);
+  std::vector<double> dense(static_cast<size_t>(S), 0.0);
+  auto plainSawtooth = [&] {
+    for (size_t t = 0; t < batch; ++t) {
+      const sarsop::SparseBelief& b = probes[t];
+      const double corner = b.dot(corners);
+      for (size_t k = 0; k < b.size(); ++k) dense[static_cast<size_t>(b.index[k])] = b.mass[k];
+      double best = corner;
+      for (const int s : b.index)
+        for (const PlainPoint& p : byFirst[static_cast<size_t>(s)]) {
+          const double need = (best - corner) / p.excess;
+          if (need >= 1.0) continue;
+          double phi = 1.0;
+          for (size_t k = 0; k < p.belief.size() && phi > need; ++k)
+            phi = std::min(phi, dense[static_cast<size_t>(p.belief.index[k])] / p.belief.mass[k]);
+          if (phi > need) best = corner + phi * p.excess;
+        }
+      for (size_t k = 0; k < b.size(); ++k) dense[static_cast<size_t>(b.index[k])] = 0.0;
+      plainUpper[t] = best;
+    }
+  };
+  auto engineSawtooth = [&] {
+    for (size_t t = 0; t < batch; ++t) {
+      sarsop::UpperCache cache;
+      fastUpper[t] = ub.evaluate(probes[t], cache);
+    }
+  };
+
+  int reps = 0;
+  std::printf("SARSOP's bound evaluations: %d states, supports of %d, %zu vectors, %zu points, %zu beliefs a call\n\n",
+              S, half, vectors, ub.size(), batch);
+  std::printf("%-34s %12s %8s %10s\n", "evaluation", "us a belief", "reps", "speed-up");
+  const double tPlainLower = secondsOf(plainLower, reps);
+  std::printf("%-34s %12.1f %8d %10s\n", "Gamma: plain row pass (baseline)", 1e6 * tPlainLower / batch, reps, "1.00x");
+  const double tSingle = secondsOf(singleLower, reps);
+  bool same = true;
+  for (size_t i = 0; i < batch; ++i) same = same && caches[i].value == plainValue[i];
+  std::printf("%-34s %12.1f %8d %9.2fx\n", "Gamma: SIMD tiles, one by one", 1e6 * tSingle / batch, reps,
+              tPlainLower / tSingle);
+  const double tBatched = secondsOf(batchedLower, reps);
+  for (size_t i = 0; i < batch; ++i) same = same && caches[i].value == plainValue[i];
+  std::printf("%-34s %12.1f %8d %9.2fx\n", "Gamma: SIMD tiles, batch of 32", 1e6 * tBatched / batch, reps,
+              tPlainLower / tBatched);
+  const double tPlainUpper = secondsOf(plainSawtooth, reps);
+  std::printf("%-34s %12.1f %8d %10s\n", "sawtooth: division scan (baseline)", 1e6 * tPlainUpper / batch, reps,
+              "1.00x");
+  const double tUpper = secondsOf(engineSawtooth, reps);
+  for (size_t t = 0; t < batch; ++t) same = same && fastUpper[t] == plainUpper[t];
+  std::printf("%-34s %12.1f %8d %9.2fx\n", "sawtooth: multiplication test", 1e6 * tUpper / batch, reps,
+              tPlainUpper / tUpper);
+  std::printf("\nsame values to the bit: %s\n", same ? "yes" : "NO");
+  return same ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -54,6 +219,8 @@ int main(int argc, char** argv) {
     else if (arg == "--threads" && i + 1 < argc) parallel::setThreads(std::atoi(argv[++i]));
     else if (arg == "--precision" && i + 1 < argc) precision = std::atof(argv[++i]);
     else if (arg == "--trace") trace = true;
+    else if (arg == "--kernels")
+      return runKernels();
     else if (arg == "--set" && i + 1 < argc) {
       const std::string kv = argv[++i];
       const size_t eq = kv.find('=');
