@@ -257,18 +257,24 @@ TEST(Exploration, DistinctBeliefsFromB0) {
 }
 
 // The packed argmax against plain in-order sums, to the bit: Gamma sizes
-// around the 16-column tiles, ties resolved to the lowest index.
+// around the 16-column tiles, ties resolved to the lowest index, within a
+// tile and across tiles.
 TEST(AlphaMatrix, ArgmaxIsTheInOrderSumToTheBit) {
   Rng rng(11);
   std::uniform_real_distribution<double> u(-5.0, 5.0);
   const int S = 23;
-  for (size_t count : {1u, 2u, 15u, 16u, 17u, 33u, 70u}) {
+  for (size_t count : {1u, 2u, 15u, 16u, 17u, 33u, 70u, 161u}) {
     std::vector<AlphaVector> gamma(count);
     for (size_t j = 0; j < count; ++j) {
       gamma[j].values = Vector(S);
       for (int s = 0; s < S; ++s) gamma[j].values[s] = u(rng);
     }
     if (count > 20) gamma[19].values = gamma[3].values;  // a tie: index 3 must win where they are best
+    // and ties many tiles apart (tiles with nothing above the best are skipped)
+    if (count > 150) {
+      gamma[150].values = gamma[3].values;
+      gamma[140].values = gamma[100].values;
+    }
     AlphaMatrix packed(gamma);
     AlphaMatrix appended;
     for (const auto& alpha : gamma) appended.append(alpha.values);

@@ -261,6 +261,14 @@ struct MatrixSelector {
         a6 += m * load(g + 12);
         a7 += m * load(g + 14);
       }
+      // Most tiles hold no vector above the best so far: tell them by one
+      // vector compare instead of sixteen scalar ones. (The same test as the
+      // scan's, acc > best, so the choice is the same, NaNs included.)
+      if (j0 > 0) {
+        const Packet b = Packet{bestValue, bestValue};
+        const auto above = (a0 > b) | (a1 > b) | (a2 > b) | (a3 > b) | (a4 > b) | (a5 > b) | (a6 > b) | (a7 > b);
+        if (!(above[0] | above[1])) continue;
+      }
       double acc[W];
       store(acc, a0);
       store(acc + 2, a1);

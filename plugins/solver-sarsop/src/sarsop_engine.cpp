@@ -48,13 +48,17 @@ bool isStationary(const pomdp::BackupContext& context, int action) {
 }  // namespace
 
 void SarsopEngine::lowerBatch(const std::vector<int>& nodes, bool parallel) {
-  // one expansion's children (|A| |O| of them at most) fit one batch
+  // one expansion's children (|A| |O| of them at most) fit one batch; in
+  // parallel they are shared out so that every thread gets a batch (any
+  // split gives the same values)
   constexpr size_t kBatch = 32;
-  const size_t batches = (nodes.size() + kBatch - 1) / kBatch;
+  const size_t threads = static_cast<size_t>(std::max(1, parallel::threads()));
+  const size_t size = parallel ? std::max<size_t>(1, std::min(kBatch, (nodes.size() + threads - 1) / threads)) : kBatch;
+  const size_t batches = (nodes.size() + size - 1) / size;
   auto run = [&](size_t k) {
     const SparseBelief* beliefs[kBatch];
     LowerCache* caches[kBatch];
-    const size_t begin = k * kBatch, end = std::min(nodes.size(), begin + kBatch);
+    const size_t begin = k * size, end = std::min(nodes.size(), begin + size);
     for (size_t i = begin; i < end; ++i) {
       BeliefNode& n = tree_.node(nodes[i]);
       beliefs[i - begin] = &n.belief;
