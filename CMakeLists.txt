@@ -44,6 +44,14 @@ if(SEMAP_SANITIZE)
   target_compile_options(semap_warnings INTERFACE -Wno-maybe-uninitialized)
 endif()
 
+# ---- floating point -----------------------------------------------------------
+# No fused multiply-add contraction: a * b + c rounds twice, as written, on
+# every CPU and under every -march, so a solve gives the same numbers to the
+# bit on every machine, and the SIMD kernels' AVX2 and baseline clones agree
+# (docs/solvers.md, "Shared point-based backup"). The baseline x86-64 target
+# has no FMA, so this changes no result of the default build.
+add_compile_options(-ffp-contract=off)
+
 # ---- dependencies (all Debian packages, see scripts/bootstrap) --------------
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

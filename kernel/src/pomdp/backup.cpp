@@ -221,6 +221,84 @@ inline Packet load(const double* p) {
 }
 inline void store(double* p, const Packet& v) { std::memcpy(p, &v, sizeof v); }
 
+// On x86-64 the tile loop is compiled twice, for AVX2 and for the baseline,
+// and the loader picks the one the CPU runs (GCC's function multiversioning).
+// Neither clone may contract a * b + c into a fused multiply-add (AVX2 does
+// not include FMA), so both give the same sums to the bit.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__)
+#define SEMAP_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SEMAP_SIMD_CLONES
+#endif
+
+// The values of all |S| x N columns of the row-major `base` (row stride
+// `stride`) at the belief, sum_k mass[k] G(index[k], j) accumulated in k order
+// for every j (as a row-by-row pass would, so the sums are the same to the
+// bit), 16 columns at a time with the partial sums in registers; the maximum
+// is taken on the fly, lowest index on ties.
+SEMAP_SIMD_CLONES
+size_t tiledArgmax(const double* base, size_t stride, size_t N, const int* index, const double* mass, size_t n,
+                   double* value) {
+  // four doubles per packet: one AVX2 register, two SSE2 ones in the baseline
+  typedef double Packet4 __attribute__((vector_size(4 * sizeof(double))));
+  size_t best = 0;
+  double bestValue = 0;
+  constexpr size_t W = 16;
+  size_t j0 = 0;
+  for (; j0 + W <= N; j0 += W) {
+    Packet4 a0{}, a1{}, a2{}, a3{};
+    for (size_t k = 0; k < n; ++k) {
+      const Packet4 m = Packet4{mass[k], mass[k], mass[k], mass[k]};
+      const double* g = base + static_cast<size_t>(index[k]) * stride + j0;
+      Packet4 g0, g1, g2, g3;
+      std::memcpy(&g0, g, sizeof g0);
+      std::memcpy(&g1, g + 4, sizeof g1);
+      std::memcpy(&g2, g + 8, sizeof g2);
+      std::memcpy(&g3, g + 12, sizeof g3);
+      a0 += m * g0;
+      a1 += m * g1;
+      a2 += m * g2;
+      a3 += m * g3;
+    }
+    // Most tiles hold no vector above the best so far: tell them by one
+    // vector compare instead of sixteen scalar ones. (The same test as the
+    // scan's, acc > best, so the choice is the same, NaNs included.)
+    if (j0 > 0) {
+      const Packet4 b = Packet4{bestValue, bestValue, bestValue, bestValue};
+      const auto above = (a0 > b) | (a1 > b) | (a2 > b) | (a3 > b);
+      if (!(above[0] | above[1] | above[2] | above[3])) continue;
+    }
+    double acc[W];
+    std::memcpy(acc, &a0, sizeof a0);
+    std::memcpy(acc + 4, &a1, sizeof a1);
+    std::memcpy(acc + 8, &a2, sizeof a2);
+    std::memcpy(acc + 12, &a3, sizeof a3);
+    if (j0 == 0) bestValue = acc[0];
+    for (size_t t = 0; t < W; ++t)
+      if (acc[t] > bestValue) {
+        bestValue = acc[t];
+        best = j0 + t;
+      }
+  }
+  if (j0 < N) {
+    const size_t w = N - j0;
+    double acc[W] = {};
+    for (size_t k = 0; k < n; ++k) {
+      const double m = mass[k];
+      const double* g = base + static_cast<size_t>(index[k]) * stride + j0;
+      for (size_t t = 0; t < w; ++t) acc[t] += m * g[t];
+    }
+    if (j0 == 0) bestValue = acc[0];
+    for (size_t t = 0; t < w; ++t)
+      if (acc[t] > bestValue) {
+        bestValue = acc[t];
+        best = j0 + t;
+      }
+  }
+  if (value) *value = bestValue;
+  return best;
+}
+
 // Chooses among the columns of an AlphaMatrix.
 struct MatrixSelector {
   const AlphaMatrix& gamma;
@@ -232,66 +310,8 @@ struct MatrixSelector {
   // on ties.
   size_t argmax(const int* index, const double* mass, size_t n, double* value) const {
     const auto G = gamma.values();
-    const size_t N = static_cast<size_t>(G.cols());
-    const double* base = G.data();
-    const size_t stride = static_cast<size_t>(G.outerStride());
-    size_t best = 0;
-    double bestValue = 0;
-    auto consider = [&](const double* acc, size_t j0, size_t w) {
-      if (j0 == 0) bestValue = acc[0];
-      for (size_t t = 0; t < w; ++t)
-        if (acc[t] > bestValue) {
-          bestValue = acc[t];
-          best = j0 + t;
-        }
-    };
-    constexpr size_t W = 16;
-    size_t j0 = 0;
-    for (; j0 + W <= N; j0 += W) {
-      Packet a0{}, a1{}, a2{}, a3{}, a4{}, a5{}, a6{}, a7{};
-      for (size_t k = 0; k < n; ++k) {
-        const Packet m = Packet{mass[k], mass[k]};
-        const double* g = base + static_cast<size_t>(index[k]) * stride + j0;
-        a0 += m * load(g);
-        a1 += m * load(g + 2);
-        a2 += m * load(g + 4);
-        a3 += m * load(g + 6);
-        a4 += m * load(g + 8);
-        a5 += m * load(g + 10);
-        a6 += m * load(g + 12);
-        a7 += m * load(g + 14);
-      }
-      // Most tiles hold no vector above the best so far: tell them by one
-      // vector compare instead of sixteen scalar ones. (The same test as the
-      // scan's, acc > best, so the choice is the same, NaNs included.)
-      if (j0 > 0) {
-        const Packet b = Packet{bestValue, bestValue};
-        const auto above = (a0 > b) | (a1 > b) | (a2 > b) | (a3 > b) | (a4 > b) | (a5 > b) | (a6 > b) | (a7 > b);
-        if (!(above[0] | above[1])) continue;
-      }
-      double acc[W];
-      store(acc, a0);
-      store(acc + 2, a1);
-      store(acc + 4, a2);
-      store(acc + 6, a3);
-      store(acc + 8, a4);
-      store(acc + 10, a5);
-      store(acc + 12, a6);
-      store(acc + 14, a7);
-      consider(acc, j0, W);
-    }
-    if (j0 < N) {
-      const size_t w = N - j0;
-      double acc[W] = {};
-      for (size_t k = 0; k < n; ++k) {
-        const double m = mass[k];
-        const double* g = base + static_cast<size_t>(index[k]) * stride + j0;
-        for (size_t t = 0; t < w; ++t) acc[t] += m * g[t];
-      }
-      consider(acc, j0, w);
-    }
-    if (value) *value = bestValue;
-    return best;
+    return tiledArgmax(G.data(), static_cast<size_t>(G.outerStride()), static_cast<size_t>(G.cols()), index, mass, n,
+                       value);
   }
   const Vector& vector(size_t j, Workspace& w) const {
     w.column = gamma.values().col(static_cast<Eigen::Index>(j));

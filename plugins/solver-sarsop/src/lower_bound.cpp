@@ -29,75 +29,94 @@ uint32_t LowerBound::add(const Vector& values, int action, const std::vector<int
 }
 
 namespace {
-// Two doubles with element-wise arithmetic (the GCC/Clang vector extension,
-// SSE2's register width): each lane rounds exactly as the scalar expression.
-typedef double Packet __attribute__((vector_size(2 * sizeof(double))));
-inline Packet load(const double* p) {
-  Packet v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline Packet broadcast(double x) { return Packet{x, x}; }
-}  // namespace
 
-void LowerBound::scan(const SparseBelief& b, size_t from, size_t to, LowerCache& cache) const {
-  // Every value is summed over the support in its order, four states at a
-  // time, v = (((0 + g_0) + g_1) + ...), g = m0 a(s0) + m1 a(s1) + m2 a(s2)
-  // + m3 a(s3): the one summation of every evaluation, vectorised or not, so
-  // all of them agree to the bit. Eight vectors at a time, their partial sums
-  // in registers; the maximum on the fly, the first index on ties.
-  const double* base = data_.data();
-  const size_t support = b.index.size();
-  const int* index = b.index.data();
-  const double* mass = b.mass.data();
-  auto take = [&cache](double v, size_t j) {
-    if (v > cache.value) {
-      cache.value = v;
-      cache.best = static_cast<uint32_t>(j);
+// On x86-64 the tile loop is compiled for AVX2 and for the baseline, and the
+// loader picks the one the CPU runs (GCC's function multiversioning). Neither
+// contracts a * b + c into a fused multiply-add (AVX2 does not include FMA,
+// and the build says -ffp-contract=off), so both give the same sums.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__)
+#define SEMAP_SARSOP_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SEMAP_SARSOP_CLONES
+#endif
+
+// Every value is summed over the support in its order, four states at a time,
+// v = (((0 + g_0) + g_1) + ...), g = m0 a(s0) + m1 a(s1) + m2 a(s2) + m3 a(s3):
+// the one summation of every evaluation, vectorised or not, so all of them
+// agree to the bit. Eight vectors at a time, their partial sums in registers
+// (four doubles a packet: one AVX2 register, two SSE2 ones); the maximum on
+// the fly, the first index on ties.
+SEMAP_SARSOP_CLONES
+void scanTiles(const double* base, size_t stride, const int* index, const double* mass, size_t support, size_t from,
+               size_t to, double& bestValue, uint32_t& best) {
+  typedef double Packet4 __attribute__((vector_size(4 * sizeof(double))));
+  auto take = [&](double v, size_t j) {
+    if (v > bestValue) {
+      bestValue = v;
+      best = static_cast<uint32_t>(j);
     }
   };
   constexpr size_t W = 8;
   size_t j0 = from;
   for (; j0 + W <= to; j0 += W) {
-    Packet a0{}, a1{}, a2{}, a3{};
+    Packet4 a0{}, a1{};
     size_t k = 0;
     for (; k + 4 <= support; k += 4) {
-      const Packet m0 = broadcast(mass[k]), m1 = broadcast(mass[k + 1]), m2 = broadcast(mass[k + 2]),
-                   m3 = broadcast(mass[k + 3]);
-      const double* r0 = base + static_cast<size_t>(index[k]) * capacity_ + j0;
-      const double* r1 = base + static_cast<size_t>(index[k + 1]) * capacity_ + j0;
-      const double* r2 = base + static_cast<size_t>(index[k + 2]) * capacity_ + j0;
-      const double* r3 = base + static_cast<size_t>(index[k + 3]) * capacity_ + j0;
-      a0 += m0 * load(r0) + m1 * load(r1) + m2 * load(r2) + m3 * load(r3);
-      a1 += m0 * load(r0 + 2) + m1 * load(r1 + 2) + m2 * load(r2 + 2) + m3 * load(r3 + 2);
-      a2 += m0 * load(r0 + 4) + m1 * load(r1 + 4) + m2 * load(r2 + 4) + m3 * load(r3 + 4);
-      a3 += m0 * load(r0 + 6) + m1 * load(r1 + 6) + m2 * load(r2 + 6) + m3 * load(r3 + 6);
+      const Packet4 m0 = Packet4{mass[k], mass[k], mass[k], mass[k]};
+      const Packet4 m1 = Packet4{mass[k + 1], mass[k + 1], mass[k + 1], mass[k + 1]};
+      const Packet4 m2 = Packet4{mass[k + 2], mass[k + 2], mass[k + 2], mass[k + 2]};
+      const Packet4 m3 = Packet4{mass[k + 3], mass[k + 3], mass[k + 3], mass[k + 3]};
+      const double* r0 = base + static_cast<size_t>(index[k]) * stride + j0;
+      const double* r1 = base + static_cast<size_t>(index[k + 1]) * stride + j0;
+      const double* r2 = base + static_cast<size_t>(index[k + 2]) * stride + j0;
+      const double* r3 = base + static_cast<size_t>(index[k + 3]) * stride + j0;
+      Packet4 x0, x1, x2, x3, y0, y1, y2, y3;
+      std::memcpy(&x0, r0, sizeof x0);
+      std::memcpy(&x1, r1, sizeof x1);
+      std::memcpy(&x2, r2, sizeof x2);
+      std::memcpy(&x3, r3, sizeof x3);
+      std::memcpy(&y0, r0 + 4, sizeof y0);
+      std::memcpy(&y1, r1 + 4, sizeof y1);
+      std::memcpy(&y2, r2 + 4, sizeof y2);
+      std::memcpy(&y3, r3 + 4, sizeof y3);
+      a0 += m0 * x0 + m1 * x1 + m2 * x2 + m3 * x3;
+      a1 += m0 * y0 + m1 * y1 + m2 * y2 + m3 * y3;
     }
     for (; k < support; ++k) {
-      const Packet m = broadcast(mass[k]);
-      const double* r = base + static_cast<size_t>(index[k]) * capacity_ + j0;
-      a0 += m * load(r);
-      a1 += m * load(r + 2);
-      a2 += m * load(r + 4);
-      a3 += m * load(r + 6);
+      const Packet4 m = Packet4{mass[k], mass[k], mass[k], mass[k]};
+      const double* r = base + static_cast<size_t>(index[k]) * stride + j0;
+      Packet4 x, y;
+      std::memcpy(&x, r, sizeof x);
+      std::memcpy(&y, r + 4, sizeof y);
+      a0 += m * x;
+      a1 += m * y;
     }
+    // most tiles hold nothing above the best so far (the scan's own test)
+    const Packet4 b = Packet4{bestValue, bestValue, bestValue, bestValue};
+    const auto above = (a0 > b) | (a1 > b);
+    if (!(above[0] | above[1] | above[2] | above[3])) continue;
     double acc[W];
     std::memcpy(acc, &a0, sizeof a0);
-    std::memcpy(acc + 2, &a1, sizeof a1);
-    std::memcpy(acc + 4, &a2, sizeof a2);
-    std::memcpy(acc + 6, &a3, sizeof a3);
+    std::memcpy(acc + 4, &a1, sizeof a1);
     for (size_t t = 0; t < W; ++t) take(acc[t], j0 + t);
   }
   for (size_t j = j0; j < to; ++j) {
     double v = 0;
     size_t k = 0;
     for (; k + 4 <= support; k += 4)
-      v += mass[k] * at(index[k], static_cast<uint32_t>(j)) + mass[k + 1] * at(index[k + 1], static_cast<uint32_t>(j)) +
-           mass[k + 2] * at(index[k + 2], static_cast<uint32_t>(j)) +
-           mass[k + 3] * at(index[k + 3], static_cast<uint32_t>(j));
-    for (; k < support; ++k) v += mass[k] * at(index[k], static_cast<uint32_t>(j));
+      v += mass[k] * base[static_cast<size_t>(index[k]) * stride + j] +
+           mass[k + 1] * base[static_cast<size_t>(index[k + 1]) * stride + j] +
+           mass[k + 2] * base[static_cast<size_t>(index[k + 2]) * stride + j] +
+           mass[k + 3] * base[static_cast<size_t>(index[k + 3]) * stride + j];
+    for (; k < support; ++k) v += mass[k] * base[static_cast<size_t>(index[k]) * stride + j];
     take(v, j);
   }
+}
+
+}  // namespace
+
+void LowerBound::scan(const SparseBelief& b, size_t from, size_t to, LowerCache& cache) const {
+  scanTiles(data_.data(), capacity_, b.index.data(), b.mass.data(), b.index.size(), from, to, cache.value, cache.best);
 }
 
 double LowerBound::evaluate(const SparseBelief& b, LowerCache& cache) const {
