@@ -12,6 +12,7 @@
 
 #include "semap/core/error.hpp"
 #include "semap/core/parallel.hpp"
+#include "semap/core/simd.hpp"
 
 namespace semap::pomdp {
 
@@ -221,15 +222,8 @@ inline Packet load(const double* p) {
 }
 inline void store(double* p, const Packet& v) { std::memcpy(p, &v, sizeof v); }
 
-// On x86-64 the tile loop is compiled twice, for AVX2 and for the baseline,
-// and the loader picks the one the CPU runs (GCC's function multiversioning).
-// Neither clone may contract a * b + c into a fused multiply-add (AVX2 does
-// not include FMA), so both give the same sums to the bit.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__)
-#define SEMAP_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define SEMAP_SIMD_CLONES
-#endif
+// The tile loop has an AVX2 and a baseline clone (semap/core/simd.hpp): the
+// same sums to the bit in both.
 
 // The values of all |S| x N columns of the row-major `base` (row stride
 // `stride`) at the belief, sum_k mass[k] G(index[k], j) accumulated in k order

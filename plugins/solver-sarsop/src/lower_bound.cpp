@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "semap/core/simd.hpp"
+
 namespace semap::sarsop {
 
 void LowerBound::grow() {
@@ -30,15 +32,8 @@ uint32_t LowerBound::add(const Vector& values, int action, const std::vector<int
 
 namespace {
 
-// On x86-64 the tile loop is compiled for AVX2 and for the baseline, and the
-// loader picks the one the CPU runs (GCC's function multiversioning). Neither
-// contracts a * b + c into a fused multiply-add (AVX2 does not include FMA,
-// and the build says -ffp-contract=off), so both give the same sums.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__)
-#define SEMAP_SARSOP_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define SEMAP_SARSOP_CLONES
-#endif
+// The tile loop has an AVX2 and a baseline clone (semap/core/simd.hpp): the
+// same sums to the bit in both.
 
 // Every value is summed over the support in its order, four states at a time,
 // v = (((0 + g_0) + g_1) + ...), g = m0 a(s0) + m1 a(s1) + m2 a(s2) + m3 a(s3):
@@ -46,7 +41,7 @@ namespace {
 // agree to the bit. Eight vectors at a time, their partial sums in registers
 // (four doubles a packet: one AVX2 register, two SSE2 ones); the maximum on
 // the fly, the first index on ties.
-SEMAP_SARSOP_CLONES
+SEMAP_SIMD_CLONES
 void scanTiles(const double* base, size_t stride, const int* index, const double* mass, size_t support, size_t from,
                size_t to, double& bestValue, uint32_t& best) {
   typedef double Packet4 __attribute__((vector_size(4 * sizeof(double))));
