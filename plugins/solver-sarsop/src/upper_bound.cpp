@@ -16,9 +16,10 @@ std::vector<double>& denseScratch(int numStates) {
   return buffer;
 }
 
-// Masses and thresholds below this skip the fast rejection test of evaluate()
-// (its rounding-error bound needs normal numbers).
-constexpr double kNormalFloor = 1e-290;
+// The fast rejection test of evaluate() runs only where every product
+// threshold * mass it forms is at least this, a normal number (its
+// rounding-error bound fails in the subnormal range).
+constexpr double kNormalFloor = 1e-300;
 
 // Per state, the reward the IR factors can add at most: each factor's best
 // commit reward there, or 0 (null).
@@ -93,16 +94,14 @@ Eigen::MatrixXd fastInformedBound(const pomdp::BackupContext& context, double to
 int64_t UpperBound::add(const SparseBelief& b, double value) {
   const double excess = value - b.dot(corners_);
   if (!(excess < -1e-12) || b.index.empty()) return -1;
-  Point point{{}, b.index.front(), 0, 0.0, excess, true, true};
+  Point point{{}, b.index.front(), 0, 0.0, 0.0, excess, true};
   point.entries.reserve(b.index.size());
-  for (size_t k = 0; k < b.index.size(); ++k) {
-    point.entries.push_back(Entry{b.index[k], b.mass[k]});
-    point.normal = point.normal && b.mass[k] >= kNormalFloor;
-  }
+  for (size_t k = 0; k < b.index.size(); ++k) point.entries.push_back(Entry{b.index[k], b.mass[k]});
   std::stable_sort(point.entries.begin(), point.entries.end(),
                    [](const Entry& x, const Entry& y) { return x.mass > y.mass; });
   point.topState = point.entries.front().state;
   point.topMass = point.entries.front().mass;
+  point.minMass = point.entries.back().mass;
   points_.push_back(std::move(point));
   index(static_cast<uint32_t>(points_.size() - 1));
   return static_cast<int64_t>(points_.size() - 1);
@@ -133,8 +132,9 @@ double UpperBound::evaluate(const SparseBelief& b, UpperCache& cache) const {
   // the point as soon as one state shows b(s)/b_i(s) < need: the threshold is
   // lowered by 4 ulps so that b(s) < t b_i(s) in floating point implies that
   // the rounded quotient is below need too, so the pass rejects only points
-  // that the exact test rejects. (Near the subnormal range that bound fails;
-  // such points skip the pass.) The few points it lets through get the exact
+  // that the exact test rejects. (Near the subnormal range that bound fails:
+  // where need times the point's smallest mass is below kNormalFloor the
+  // pass is skipped.) The few points it lets through get the exact
   // minimum ratio. The minimum over the points is the same in any order: a
   // point skipped could not go under the best value at the time, nor under
   // the last.
@@ -146,7 +146,7 @@ double UpperBound::evaluate(const SparseBelief& b, UpperCache& cache) const {
       if (!p.alive) continue;
       const double need = (best - cornerValue) / p.excess;
       if (need >= 1.0) continue;
-      if (p.normal && need >= kNormalFloor) {
+      if (need * p.minMass >= kNormalFloor) {
         const double threshold = need * kShrink;
         if (dense[p.topState] < threshold * p.topMass) continue;
         const Entry* const end = p.entries.data() + p.entries.size();

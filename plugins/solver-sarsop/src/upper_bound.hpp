@@ -93,9 +93,9 @@ class UpperBound {
     int firstState;              // the smallest state of the support (the index's key)
     int topState;                // entries[0], kept here so that most tests read no further
     double topMass;
-    double excess;  // v_i - V_c.b_i (< 0)
+    double minMass;  // entries.back().mass: tells where the fast test's error bound holds
+    double excess;   // v_i - V_c.b_i (< 0)
     bool alive;
-    bool normal;  // every mass is a normal number (the fast test's error bound holds)
   };
   void index(uint32_t i);
   Vector corners_;
