@@ -40,7 +40,8 @@ std::vector<ParamSpec> PerseusSolver::parameters() const {
   return {
       ParamSpec::integer(
           "beliefs", 0, 0.0, 1e7,
-          "number of beliefs sampled by random exploration (0 = automatic: 50*|S| clamped to [500, 10000])"),
+          "number of beliefs sampled by random exploration (0 = automatic: 50*|S| clamped to [500, 10000], fewer "
+          "(down to 500) where their supports would add up to more than 2e6 states)"),
       ParamSpec::integer("depth", 100, 1.0, 1e6,
                          "length of each random-exploration trajectory before it restarts at b0"),
       ParamSpec::choice("initial", "blind", {"blind", "min-reward"},
@@ -91,7 +92,8 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
   const Seeder seeder(seed);
 
   size_t count = static_cast<size_t>(p.getInt("beliefs"));
-  if (count == 0) count = static_cast<size_t>(std::clamp(50 * S, 500, 10000));
+  const bool automatic = count == 0;
+  if (automatic) count = static_cast<size_t>(std::clamp(50 * S, 500, 10000));
   const int depth = static_cast<int>(p.getInt("depth"));
   const size_t batch = static_cast<size_t>(p.getInt("batch"));
   const double stagePrecision =
@@ -99,8 +101,19 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
 
   Rng exploreRng = seeder.stream("perseus.beliefs");
   pomdp::BeliefSet beliefSet;
-  for (const auto& b : pomdp::exploreBeliefs(ctx, b0, count, depth, exploreRng, [&] { return watch.interrupted(); }))
+  // The automatic size also stops once B's supports add up to kAutomaticSupport
+  // states (at 500 beliefs at the least): a stage reads every belief of B for
+  // each new vector, so where beliefs span thousands of states 10 000 of them
+  // left a handful of stages in the budget and no value (docs/solvers.md,
+  // "Rooms larger than the apartment's"). It binds on none of the shared
+  // problems, nor on the apartment's rooms.
+  constexpr size_t kAutomaticSupport = 2000000, kAutomaticLeast = 500;
+  bool supportLimited = false;
+  for (const auto& b : pomdp::exploreBeliefs(
+           ctx, b0, count, depth, exploreRng, [&] { return watch.interrupted(); },
+           automatic ? kAutomaticSupport : std::numeric_limits<size_t>::max(), kAutomaticLeast, &supportLimited))
     beliefSet.insert(b);
+  if (supportLimited) count = beliefSet.size();
   const std::vector<SparseBelief>& B = beliefSet.beliefs();
   size_t n = B.size();
   const int policyTrajectories = static_cast<int>(p.getInt("policy_beliefs"));

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "semap/core/error.hpp"
@@ -197,6 +198,30 @@ TEST(Backup, FactoredIrEqualsFlattenedJointModel) {
     gamma = sweepBackups(fctx, B, gamma, 1);
   }
   EXPECT_GT(valueAt(gamma, factored.initialBelief), -2.0);
+}
+
+// A support budget cuts the exploration short but keeps what it has: the
+// first beliefs of the unlimited run, in order, and at least minCount of them.
+TEST(Backup, ExplorationUnderASupportBudgetIsAPrefixOfTheUnlimitedOne) {
+  const Model m = roomModel(3, 2);
+  const BackupContext ctx(m);
+  const SparseBelief b0(m.initialBelief);
+  Rng a(21), b(21), c(21);
+  const auto all = exploreBeliefs(ctx, b0, 300, 30, a);
+  bool limited = true;
+  const auto same = exploreBeliefs(ctx, b0, 300, 30, c, {}, std::numeric_limits<size_t>::max(), 0, &limited);
+  EXPECT_FALSE(limited);
+  EXPECT_EQ(same.size(), all.size());
+  size_t total = 0;
+  for (size_t k = 0; k < 100; ++k) total += all[k].size();
+  const auto cut = exploreBeliefs(ctx, b0, 300, 30, b, {}, total, 40, &limited);
+  EXPECT_TRUE(limited);
+  ASSERT_EQ(cut.size(), 100u);  // the 101st would pass the budget
+  for (size_t k = 0; k < cut.size(); ++k) EXPECT_EQ(l1Distance(cut[k], all[k]), 0.0) << k;
+  Rng d(21);
+  const auto least = exploreBeliefs(ctx, b0, 300, 30, d, {}, 1, 40, &limited);  // a budget below one belief
+  EXPECT_TRUE(limited);
+  EXPECT_EQ(least.size(), 40u);
 }
 
 TEST(Backup, SerialEqualsParallel) {

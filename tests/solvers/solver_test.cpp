@@ -196,6 +196,62 @@ TEST_P(SolverPlugin, RejectsABeliefOfTheWrongSize) {
   EXPECT_THROW(solver->solve(m, pomdp::Vector::Ones(3) / 3, {}, 1), Error);
 }
 
+// A model whose every belief spans all its states: "drift" moves the state
+// one step on (mod S) with probability 0.5, "stay" keeps it; the one noisy
+// reading depends on the state mod 3. From a uniform start the beliefs stay
+// everywhere positive and rarely repeat.
+pomdp::Model wideSupportModel(int states) {
+  pomdp::Model m;
+  m.name = "wide-support";
+  for (int s = 0; s < states; ++s) m.stateNames.push_back("s" + std::to_string(s));
+  m.actionNames = {"drift", "stay"};
+  m.observationNames = {"low", "high"};
+  std::vector<Eigen::Triplet<double>> drift, reading;
+  for (int s = 0; s < states; ++s) {
+    drift.emplace_back(s, s, 0.5);
+    drift.emplace_back(s, (s + 1) % states, 0.5);
+    const double high = 0.3 + 0.2 * (s % 3);
+    reading.emplace_back(s, 0, 1 - high);
+    reading.emplace_back(s, 1, high);
+  }
+  pomdp::SparseMatrix T(states, states), identity(states, states), O(states, 2);
+  T.setFromTriplets(drift.begin(), drift.end());
+  identity.setIdentity();
+  O.setFromTriplets(reading.begin(), reading.end());
+  m.transition = {T, identity};
+  m.observation = {O, O};
+  m.reward = Eigen::MatrixXd::Zero(states, 2);
+  for (int s = 0; s < states; s += 3) m.reward(s, 1) = 1;
+  m.discount = 0.9;
+  m.initialBelief = pomdp::Vector::Constant(states, 1.0 / states);
+  return m;
+}
+
+size_t beliefsIn(const std::string& message) { return std::stoul(message.substr(0, message.find(' '))); }
+
+// Perseus's automatic belief set is 50 |S| clamped to [500, 10 000], but
+// stops once the beliefs' supports add up to 2e6 states (at 500 at least):
+// 10 000 beliefs of thousands of states each left a handful of stages in a
+// 10 s budget. An explicit size is kept.
+TEST(Perseus, TheAutomaticBeliefSetStopsAtTwoMillionSupportEntries) {
+  auto solver = loadSolverPlugin("perseus");
+  const pomdp::Model wide = wideSupportModel(1000);
+  pomdp::Termination t;
+  t.maxIterations = 1;
+  configure(*solver, {{"policy_beliefs", ParamValue(int64_t{0})}, {"trajectory_backups", ParamValue(int64_t{0})}});
+  const SolveResult automatic = solver->solve(wide, wide.initialBelief, t, 3);
+  EXPECT_EQ(beliefsIn(automatic.message), 2000u) << automatic.message;  // 2e6 / 1000, not 10 000
+  configure(*solver, {{"policy_beliefs", ParamValue(int64_t{0})},
+                      {"trajectory_backups", ParamValue(int64_t{0})},
+                      {"beliefs", ParamValue(int64_t{3000})}});
+  const SolveResult fixed = solver->solve(wide, wide.initialBelief, t, 3);
+  EXPECT_EQ(beliefsIn(fixed.message), 3000u) << fixed.message;
+  const pomdp::Model narrow = wideSupportModel(30);  // 1 500 beliefs of 30 states: no cap
+  configure(*solver, {{"policy_beliefs", ParamValue(int64_t{0})}, {"trajectory_backups", ParamValue(int64_t{0})}});
+  const SolveResult small = solver->solve(narrow, narrow.initialBelief, t, 3);
+  EXPECT_EQ(beliefsIn(small.message), 1500u) << small.message;
+}
+
 // Every in-tree solver: set-up on a large model heeds the limits
 class SolverSetUp : public ::testing::TestWithParam<std::string> {};
 

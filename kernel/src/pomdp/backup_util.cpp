@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -67,17 +68,30 @@ void removeDuplicateVectors(std::vector<AlphaVector>& gamma) {
 
 std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const SparseBelief& b0, size_t count,
                                          int depth, Rng& rng, const std::function<bool()>& stop) {
+  return exploreBeliefs(context, b0, count, depth, rng, stop, std::numeric_limits<size_t>::max(), 0);
+}
+
+std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const SparseBelief& b0, size_t count, int depth,
+                                         Rng& rng, const std::function<bool()>& stop, size_t maxSupport,
+                                         size_t minCount, bool* supportLimited) {
   if (b0.size() == 0) throw ModelError("exploreBeliefs: the initial belief is empty");
   if (depth < 1) depth = 1;
   std::vector<SparseBelief> beliefs;
   std::unordered_multimap<uint64_t, size_t> seen;
+  size_t support = 0;
+  bool full = false;
   auto keep = [&](const SparseBelief& b) {
     const uint64_t h = hashBelief(b);
     auto range = seen.equal_range(h);
     for (auto it = range.first; it != range.second; ++it)
       if (l1Distance(beliefs[it->second], b) < 1e-9) return;
+    if (beliefs.size() >= minCount && support + b.size() > maxSupport) {
+      full = true;
+      return;
+    }
     seen.emplace(h, beliefs.size());
     beliefs.push_back(b);
+    support += b.size();
   };
   keep(b0);
   std::uniform_int_distribution<int> actionDist(0, context.numActions() - 1);
@@ -85,7 +99,7 @@ std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const Spa
   SparseBelief b = b0, next;
   int state = sampleState(b0, rng);
   int step = 0;
-  for (size_t n = 0; beliefs.size() < count && n < maxSteps; ++n) {
+  for (size_t n = 0; !full && beliefs.size() < count && n < maxSteps; ++n) {
     if ((n & 63) == 0 && stop && stop()) break;
     if (step >= depth) {
       b = b0;
@@ -105,6 +119,7 @@ std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const Spa
     state = nextState;
     ++step;
   }
+  if (supportLimited) *supportLimited = full;
   return beliefs;
 }
 

@@ -215,6 +215,13 @@ void removeDuplicateVectors(std::vector<AlphaVector>& gamma);
 /// distinct beliefs, or when `stop` returns true (checked every 64 steps).
 std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const SparseBelief& b0, size_t count,
                                          int depth, Rng& rng, const std::function<bool()>& stop = {});
+/// The same, also stopping, once it holds `minCount` beliefs, before their
+/// supports would add up to more than `maxSupport` states (`supportLimited`,
+/// when given, says whether that is why it stopped). The beliefs it returns
+/// are the first ones the plain form returns, in the same order.
+std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const SparseBelief& b0, size_t count, int depth,
+                                         Rng& rng, const std::function<bool()>& stop, size_t maxSupport,
+                                         size_t minCount, bool* supportLimited = nullptr);
 
 /// A set of distinct beliefs: insertions equal (after rounding to 1e-10) to
 /// a member are refused. Keeps insertion order.
