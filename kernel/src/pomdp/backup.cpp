@@ -211,25 +211,12 @@ struct VectorSelector {
   const Vector& vector(size_t j, Workspace&) const { return gamma[j].values; }
 };
 
-// Two doubles with element-wise arithmetic (GCC/Clang vector extension, the
-// SSE2 / NEON register width). Element-wise + and * round exactly as the
-// scalar operations do.
-typedef double Packet __attribute__((vector_size(2 * sizeof(double))));
-inline Packet load(const double* p) {
-  Packet v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store(double* p, const Packet& v) { std::memcpy(p, &v, sizeof v); }
-
-// The tile loop has an AVX2 and a baseline clone (semap/core/simd.hpp): the
-// same sums to the bit in both.
-
 // The values of all |S| x N columns of the row-major `base` (row stride
 // `stride`) at the belief, sum_k mass[k] G(index[k], j) accumulated in k order
 // for every j (as a row-by-row pass would, so the sums are the same to the
 // bit), 16 columns at a time with the partial sums in registers; the maximum
-// is taken on the fly, lowest index on ties.
+// is taken on the fly, lowest index on ties. The loop has an AVX2 and a
+// baseline clone (semap/core/simd.hpp), with the same sums to the bit.
 SEMAP_SIMD_CLONES
 size_t tiledArgmax(const double* base, size_t stride, size_t N, const int* index, const double* mass, size_t n,
                    double* value) {
@@ -237,6 +224,14 @@ size_t tiledArgmax(const double* base, size_t stride, size_t N, const int* index
   typedef double Packet4 __attribute__((vector_size(4 * sizeof(double))));
   size_t best = 0;
   double bestValue = 0;
+  auto consider = [&](const double* acc, size_t j0, size_t w) {
+    if (j0 == 0) bestValue = acc[0];
+    for (size_t t = 0; t < w; ++t)
+      if (acc[t] > bestValue) {
+        bestValue = acc[t];
+        best = j0 + t;
+      }
+  };
   constexpr size_t W = 16;
   size_t j0 = 0;
   for (; j0 + W <= N; j0 += W) {
@@ -267,12 +262,7 @@ size_t tiledArgmax(const double* base, size_t stride, size_t N, const int* index
     std::memcpy(acc + 4, &a1, sizeof a1);
     std::memcpy(acc + 8, &a2, sizeof a2);
     std::memcpy(acc + 12, &a3, sizeof a3);
-    if (j0 == 0) bestValue = acc[0];
-    for (size_t t = 0; t < W; ++t)
-      if (acc[t] > bestValue) {
-        bestValue = acc[t];
-        best = j0 + t;
-      }
+    consider(acc, j0, W);
   }
   if (j0 < N) {
     const size_t w = N - j0;
@@ -282,12 +272,7 @@ size_t tiledArgmax(const double* base, size_t stride, size_t N, const int* index
       const double* g = base + static_cast<size_t>(index[k]) * stride + j0;
       for (size_t t = 0; t < w; ++t) acc[t] += m * g[t];
     }
-    if (j0 == 0) bestValue = acc[0];
-    for (size_t t = 0; t < w; ++t)
-      if (acc[t] > bestValue) {
-        bestValue = acc[t];
-        best = j0 + t;
-      }
+    consider(acc, j0, w);
   }
   if (value) *value = bestValue;
   return best;
