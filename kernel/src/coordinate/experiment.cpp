@@ -861,7 +861,10 @@ std::vector<SweepPoint> runSensitivity(const std::string& worldPath, const Exper
         if (parameter == "move_cost") w.robot.moveCostPerMetre = x;
       };
     }
-    const PreparedWorld prepared = shared ? *shared : prepareWorld(worldPath, o, policies, source, false);
+    // (the shared world is read in place: a copy per value would copy every policy)
+    std::optional<PreparedWorld> own;
+    if (!shared) own = prepareWorld(worldPath, o, policies, source, false);
+    const PreparedWorld& prepared = shared ? *shared : *own;
     if (!shared) addPolicies(policies, prepared);
     for (const auto& p : prepared.partitions) givenUsed = givenUsed || given.count(p.identity) > 0;
     if (out.empty()) out = defaultOut(options, prepared.world, "sensitivity");
