@@ -111,10 +111,11 @@ std::map<std::string, std::map<std::string, double>> readExpected(const fs::path
   return out;
 }
 
-ExactBackend makeExact(const std::string& order) {
+ExactBackend makeExact(const std::string& order, const std::string& compiler = "auto") {
   ExactBackend b;
   semap::ParamSet ps(b.parameters());
   ps.set("order", order);
+  ps.set("compiler", compiler);
   b.configure(ps);
   return b;
 }
@@ -338,6 +339,109 @@ int sensorEvidenceTable() {
   return 0;
 }
 
+// ---- the knowledge compilers side by side (compiler = obdd, ddnnf, auto) ----
+
+GroundProgram groundText(const std::string& text, const std::string& name) {
+  semap::logic::Program program;
+  semap::DiagnosticSink sink;
+  if (!program.loadString(text, sink, name)) throw semap::InputError(sink.renderToString());
+  return program.ground();
+}
+
+// two-terminal reachability on the complete digraph K_n, every edge 0.5
+std::string completeGraphText(int n) {
+  std::ostringstream os;
+  for (int i = 1; i <= n; ++i)
+    for (int j = 1; j <= n; ++j)
+      if (i != j) os << "0.5::edge(" << i << "," << j << ").\n";
+  os << "path(X,Y) :- edge(X,Y).\npath(X,Y) :- edge(X,Z), path(Z,Y).\nquery(path(1," << n << ")).\n";
+  return os.str();
+}
+
+// a noisy-or diagnosis network (QMR-like): d rare diseases, d findings with
+// three causes and a leak each, every finding observed, every disease queried
+std::string noisyOrText(int d, uint64_t seed) {
+  semap::Rng rng = semap::Seeder(seed).stream("noisy-or", static_cast<uint64_t>(d));
+  std::ostringstream os;
+  for (int i = 0; i < d; ++i) os << 0.005 + static_cast<double>(rng() % 25) / 1000 << "::disease(" << i << ").\n";
+  for (int f = 0; f < d; ++f) {
+    os << "0.01::leak(" << f << ").\nfinding(" << f << ") :- leak(" << f << ").\n";
+    for (int k = 0; k < 3; ++k) {
+      const auto i = static_cast<int>(rng() % static_cast<uint64_t>(d));
+      os << 0.1 + static_cast<double>(rng() % 700) / 1000 << "::cause(" << i << "," << f << "," << k << ").\n";
+      os << "finding(" << f << ") :- disease(" << i << "), cause(" << i << "," << f << "," << k << ").\n";
+    }
+    os << "evidence(finding(" << f << ")," << (rng() % 10 < 3 ? "true" : "false") << ").\n";
+  }
+  for (int i = 0; i < d; ++i) os << "query(disease(" << i << ")).\n";
+  return os.str();
+}
+
+void compilerTable(bool quick) {
+  std::printf("\n== Knowledge compilers: compile + evaluate ms / circuit nodes (OBDD order auto; limit 4M nodes) ==\n");
+  std::printf(
+      "auto = the OBDD's race, the d-DNNF joining each round once every order failed it; "
+      "max|dP| = largest difference of a query's probability between the compilers\n");
+  std::printf("%-14s %7s %24s %30s %24s %10s\n", "program", "nodes", "obdd", "ddnnf (nodes, edges)", "auto (kept)",
+              "max|dP|");
+  const std::string dir = std::string(SEMAP_SHARED_DIR) + "/problog/bench/";
+  auto fileText = [&](const std::string& name) {
+    std::ifstream in(dir + name + ".pl");
+    std::ostringstream os;
+    os << in.rdbuf();
+    return os.str();
+  };
+  std::vector<std::pair<std::string, std::string>> cases = {
+      {"smokers_15", fileText("smokers_15")}, {"rgraph_15_25", fileText("rgraph_15_25")},
+      {"grid_7", fileText("grid_7")},         {"hmm_200", fileText("hmm_200")},
+      {"K7", completeGraphText(7)},           {"noisy-or 20", noisyOrText(20, 1)},
+      {"noisy-or 40", noisyOrText(40, 1)},    {"noisy-or 60", noisyOrText(60, 1)},
+  };
+  if (!quick) cases.insert(cases.begin() + 5, {"K8", completeGraphText(8)});
+  for (const auto& [name, text] : cases) {
+    GroundProgram gp;
+    try {
+      gp = groundText(text, name);
+    } catch (const semap::Error& e) {
+      std::printf("%-14s error: %s\n", name.c_str(), e.what());
+      continue;
+    }
+    std::printf("%-14s %7zu", name.c_str(), gp.nodes.size());
+    std::vector<std::vector<double>> answers;
+    for (const char* compiler : {"obdd", "ddnnf", "auto"}) {
+      auto ex = makeExact("auto", compiler);
+      semap::ParamSet ps(ex.parameters());
+      ps.set("compiler", std::string(compiler));
+      ps.set("max_nodes", int64_t{4000000});
+      ex.configure(ps);
+      char buf[96];
+      try {
+        const auto t0 = Clock::now();
+        ex.prepare(gp);
+        const semap::InferenceResult r = ex.marginals({});
+        const double t = since(t0);
+        std::vector<double> p;
+        for (const auto& m : r.marginals) p.push_back(m.probability);
+        answers.push_back(p);
+        const auto& st = ex.stats();
+        if (std::string(compiler) == "ddnnf")
+          std::snprintf(buf, sizeof buf, "%s / %zu, %zu", ms(t).c_str(), st.circuitNodes, st.circuitEdges);
+        else if (std::string(compiler) == "auto")
+          std::snprintf(buf, sizeof buf, "%s (%s)", ms(t).c_str(), st.compiler);
+        else
+          std::snprintf(buf, sizeof buf, "%s / %zu", ms(t).c_str(), st.circuitNodes);
+      } catch (const semap::ModelError&) {
+        std::snprintf(buf, sizeof buf, "> 4M nodes");
+      }
+      std::printf(" %*s", std::string(compiler) == "ddnnf" ? 30 : 24, buf);
+    }
+    double worst = 0;
+    for (size_t a = 1; a < answers.size(); ++a)
+      for (size_t q = 0; q < answers[0].size(); ++q) worst = std::max(worst, std::fabs(answers[a][q] - answers[0][q]));
+    std::printf(" %10.1e\n", worst);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -351,8 +455,9 @@ int main(int argc, char** argv) {
   app.add_option("--only", only, "regular expression: only the ProbLog programs whose name matches");
   app.add_option("--max-grid", maxGrid, "largest generated grid side");
   app.add_option("--max-hmm", maxHmm, "longest generated HMM");
-  bool sensorOnly = false;
+  bool sensorOnly = false, compilersOnly = false;
   app.add_flag("--sensor-evidence", sensorOnly, "only the sensor_evidence table (sampling vs exact on camera answers)");
+  app.add_flag("--compilers", compilersOnly, "only the knowledge compilers' table (OBDD, d-DNNF, auto)");
   CLI11_PARSE(app, argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (quick) {
@@ -361,6 +466,10 @@ int main(int argc, char** argv) {
   }
 
   if (sensorOnly) return sensorEvidenceTable();
+  if (compilersOnly) {
+    compilerTable(quick);
+    return 0;
+  }
 
   // ---- 1. ProbLog2's benchmark programs through reader, grounder and exact backend ----
   std::printf("== ProbLog2's benchmark programs (%s): exact backend (OBDD, order auto) ==\n", dir.c_str());
@@ -458,9 +567,10 @@ int main(int argc, char** argv) {
     std::printf("%-12s", name.c_str());
     for (const char* order : {"topdown", "force", "dfs", "index", "groups"}) {
       Row row;
-      auto ex = makeExact(order);
+      auto ex = makeExact(order, "obdd");
       semap::ParamSet ps(ex.parameters());
       ps.set("order", std::string(order));
+      ps.set("compiler", std::string("obdd"));
       ps.set("max_nodes", int64_t{1000000});
       ex.configure(ps);
       try {
@@ -478,7 +588,10 @@ int main(int argc, char** argv) {
     std::printf("\n");
   }
 
-  // ---- 4. sampling ----
+  // ---- 4. knowledge compilers ----
+  compilerTable(quick);
+
+  // ---- 5. sampling ----
   std::printf("\n== Sampling backend: 200000 worlds, %d thread(s) ==\n", semap::parallel::threads());
   std::printf("%-12s %-11s %10s %12s %12s %12s %10s\n", "program", "method", "ms", "worlds/s", "accepted", "P", "exact P");
   std::vector<std::pair<std::string, GroundProgram>> sampleCases;

@@ -52,6 +52,13 @@ Scaled weightedSum(double a, const Scaled& x, double b, const Scaled& y) {
   return {m, e + de};
 }
 
+Scaled product(const Scaled& x, const Scaled& y) {
+  if (x.m == 0 || y.m == 0) return Scaled::zero();
+  int de = 0;
+  const double m = std::frexp(x.m * y.m, &de);  // in [0.25, 1): never underflows
+  return {m, x.e + y.e + de};
+}
+
 double ratio(const Scaled& x, const Scaled& y) {
   if (x.m == 0) return 0;
   const int64_t d = x.e - y.e;

@@ -24,6 +24,8 @@ struct Scaled {
 };
 /// a*x + b*y for weights a, b >= 0.
 Scaled weightedSum(double a, const Scaled& x, double b, const Scaled& y);
+/// x * y.
+Scaled product(const Scaled& x, const Scaled& y);
 /// x / y as a plain double (y nonzero).
 double ratio(const Scaled& x, const Scaled& y);
 

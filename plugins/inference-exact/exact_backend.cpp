@@ -24,6 +24,10 @@ constexpr Bdd::Ref kUncompiled = 0xFFFFFFFFu;
 // every set of a cyclic workload miss: 7-18 times the time per set, audit N)
 constexpr size_t kMaxCachedEvidenceSets = 4096;
 constexpr size_t kCacheNodeBudget = size_t{1} << 23;
+// compiler = auto: the d-DNNF's clause visits per node of the round's budget
+// (on smokers, graphs and grids the search makes 0.8-1.2e8 visits a second,
+// the OBDD 3-5e6 nodes)
+constexpr size_t kDdnnfWorkPerNode = 32;
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -44,7 +48,8 @@ ExactBackend::ExactBackend() { params_ = ParamSet(parameters()); }
 
 PluginInfo ExactBackend::info() const {
   return {"exact", Category::Inference, "1.0",
-          "Exact marginals: ground program compiled to an OBDD, weighted model counting, kept for new probabilities"};
+          "Exact marginals: ground program compiled to an OBDD or a d-DNNF, weighted model counting, kept for new "
+          "probabilities"};
 }
 
 Capabilities ExactBackend::capabilities() const {
@@ -64,8 +69,17 @@ std::vector<ParamSpec> ExactBackend::parameters() const {
                         "the smallest), topdown (facts by the first node using them, latest first), force "
                         "(FORCE hyperedge placement from the depth-first order), groups (annotated disjunctions "
                         "on top, then topdown), dfs (first visit from the queries), index (the program's node order)"),
+      ParamSpec::choice("compiler", "auto", {"auto", "obdd", "ddnnf"},
+                        "knowledge compiler: obdd (bottom-up OBDD over a static variable order, `order`), ddnnf "
+                        "(the program's Tseitin CNF compiled top-down into a d-DNNF by search with component "
+                        "caching, as ProbLog2's -k ddnnf; one circuit per evidence set), or auto (the OBDD, and "
+                        "the d-DNNF under the same growing budget once the OBDD's orders fail one)"),
       ParamSpec::integer("max_nodes", 50000000, 1000, 2000000000.0,
-                         "refuse (ModelError) when the BDD would grow past this many nodes (16 bytes each)"),
+                         "refuse (ModelError) when the BDD would grow past this many nodes (16 bytes each), or the "
+                         "d-DNNF past this many (12 bytes each, and 4 per edge)"),
+      ParamSpec::integer("component_cache_mb", 1024, 1, 1048576,
+                         "compiler = ddnnf: megabytes of cached components' keys, past which the cache is emptied "
+                         "(same circuit, more search)"),
       ParamSpec::integer("cache_nodes", static_cast<double>(kCacheNodeBudget), 0, 2000000000.0,
                          "nodes the conditioned circuits of the evidence sets seen may keep (at least twice the "
                          "program's own); a set past it is computed each time it is asked for"),
@@ -84,13 +98,37 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
   program_ = program;
   stats_ = Stats{};
   const auto t0 = std::chrono::steady_clock::now();
+  const std::string& compiler = params_.getString("compiler");
+  ddnnf_ = false;
+  bdd_.reset();
+  circuits_.clear();
+  const auto maxNodes = static_cast<size_t>(params_.getInt("max_nodes"));
+  if (compiler == "ddnnf") {
+    prepareDdnnf(maxNodes, SIZE_MAX);
+    return;
+  }
+  // compiler = auto: the d-DNNF joins the race of the OBDD's orders below,
+  // once a round's OBDDs have all failed, under the round's node budget and
+  // kDdnnfWorkPerNode clause visits a node for each order tried (about the
+  // time the round's OBDDs took): programs whose OBDD fits the first round (2^16 nodes) never
+  // meet it, and noisy-or networks under evidence, whose OBDD grows
+  // exponentially, get their d-DNNF in milliseconds
+  const bool raceDdnnf = compiler == "auto";
+  auto tryDdnnf = [&](size_t cap, size_t orders) {
+    if (!raceDdnnf) return false;
+    try {
+      prepareDdnnf(cap, cap * kDdnnfWorkPerNode * orders);
+      return true;
+    } catch (const ModelError&) {
+      return false;
+    }
+  };
 
   std::vector<Literal> roots;
   for (const auto& q : program_.queries) roots.push_back(q.literal);
   for (const auto& e : program_.evidence) roots.push_back(e.literal);
   const std::string& name = params_.getString("order");
-  const auto maxNodes = static_cast<size_t>(params_.getInt("max_nodes"));
-  if (name != "auto") {
+  if (name != "auto" && !raceDdnnf) {
     const std::vector<int> order = factOrder(program_, roots, parseOrderHeuristic(name));
     stats_.orderSeconds = secondsSince(t0);
     build(order, roots, maxNodes);
@@ -107,7 +145,9 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
     // 72 s against 14 s), where a circuit at most 4 times the smallest
     // costs little more to evaluate
     std::vector<std::vector<int>> candidates;
+    if (name != "auto") candidates.push_back(factOrder(program_, roots, parseOrderHeuristic(name)));
     for (OrderHeuristic h : {OrderHeuristic::TopDown, OrderHeuristic::Force, OrderHeuristic::GroupsFirst}) {
+      if (name != "auto") break;
       std::vector<int> order = factOrder(program_, roots, h);
       if (std::find(candidates.begin(), candidates.end(), order) == candidates.end())
         candidates.push_back(std::move(order));
@@ -152,6 +192,11 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
       if (best >= 0) {
         if (built != best) build(candidates[static_cast<size_t>(best)], roots, cap);
         break;
+      }
+      if (tryDdnnf(cap, candidates.size())) {
+        bdd_.reset();
+        stats_.compileSeconds = secondsSince(t0) - stats_.orderSeconds;
+        return;
       }
       if (cap >= maxNodes) throw ModelError(failure);
     }
@@ -350,6 +395,7 @@ ImpossibleEvidence ExactBackend::impossibleEvidence(const std::vector<Literal>& 
 
 InferenceResult ExactBackend::marginals(const std::vector<EvidenceItem>& evidence, bool useProgramEvidence) {
   const std::vector<Literal> key = usedEvidence(evidence, useProgramEvidence);
+  if (ddnnf_) return marginalsDdnnf(key);
   EvidenceEntry& entry = entryFor(key);
   bdd_->evaluate(entry.sweep, pTrue_, pFalse_, pos_, neg_);
   stats_.circuitNodes = entry.sweep.size();
@@ -403,7 +449,11 @@ void ExactBackend::setProbabilities(const std::vector<logic::ProbabilityUpdate>&
   }
   for (const auto& u : updates) {
     program_.facts[static_cast<size_t>(u.fact)].probability = u.probability;
-    if (program_.facts[static_cast<size_t>(u.fact)].group < 0) updateWeights(u.fact);
+    if (!ddnnf_ && program_.facts[static_cast<size_t>(u.fact)].group < 0) updateWeights(u.fact);
+  }
+  if (ddnnf_) {
+    setDdnnfWeights();
+    return;
   }
   for (int g : touchedGroups) updateGroupWeights(g);
 }

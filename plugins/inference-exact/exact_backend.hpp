@@ -1,29 +1,35 @@
 #pragma once
 /// @file The exact inference backend: ground program -> OBDD (bottom-up
-/// apply, static variable order) -> weighted model counting. The circuit is
-/// kept, so new fact probabilities only re-evaluate it.
+/// apply, static variable order) or d-DNNF (Tseitin CNF, top-down search
+/// with component caching: ddnnf.hpp) -> weighted model counting. The
+/// circuit is kept, so new fact probabilities only re-evaluate it.
 
 #include <map>
 #include <memory>
 #include <vector>
 
 #include "bdd.hpp"
+#include "ddnnf.hpp"
 #include "semap/core/error.hpp"
 #include "semap/plugin/inference.hpp"
 #include "variable_order.hpp"
 
 namespace semap::inference {
 
-/// Exact marginals by knowledge compilation into an OBDD, and most probable
-/// explanations by max-product over the same circuit.
+/// Exact marginals by knowledge compilation into an OBDD or a d-DNNF
+/// (parameter `compiler`), and most probable explanations by max-product
+/// over the same circuit.
 class ExactBackend : public InferenceBackend, public ExplanationBackend {
  public:
   /// What the last prepare() and marginals() built, for benchmarks and logs.
   struct Stats {
-    size_t variables = 0;      ///< BDD variables (one per fact; a group's facts chained)
+    size_t variables = 0;      ///< BDD variables (one per fact; a group's facts chained), or CNF variables
     size_t compiledNodes = 0;  ///< ground nodes compiled
-    size_t bddNodes = 0;       ///< nodes the manager holds
+    size_t bddNodes = 0;       ///< nodes the manager holds (d-DNNF: nodes of the circuits kept)
     size_t circuitNodes = 0;   ///< nodes the last evaluation swept
+    size_t circuitEdges = 0;   ///< d-DNNF: edges of the last circuit compiled
+    DdnnfStats search;         ///< d-DNNF: the last compilation's search
+    const char* compiler = "obdd";  ///< the circuit prepare() kept: "obdd" or "ddnnf"
     double orderSeconds = 0;
     double compileSeconds = 0;  ///< last prepare's compilation of queries and program evidence
   };
@@ -61,6 +67,17 @@ class ExactBackend : public InferenceBackend, public ExplanationBackend {
   ImpossibleEvidence impossibleEvidence(const std::vector<logic::Literal>& key) const;
   std::string literalName(logic::Literal l) const;
 
+  // the d-DNNF route (ddnnf_backend.cpp): CNF variable i is ground node i,
+  // then each group's "none" and ladder variables
+  /// Compiles the program's own evidence set; throws ModelError past the
+  /// limits, leaving the backend unprepared.
+  void prepareDdnnf(size_t maxNodes, size_t maxWork);
+  void setDdnnfWeights();
+  uint32_t cnfLiteral(logic::Literal l) const;
+  const Ddnnf& circuitFor(const std::vector<logic::Literal>& key, size_t maxNodes, size_t maxWork);
+  InferenceResult marginalsDdnnf(const std::vector<logic::Literal>& key);
+  Explanation explainDdnnf(const std::vector<logic::Literal>& key);
+
   logic::GroundProgram program_;
   bool prepared_ = false;
   std::unique_ptr<Bdd> bdd_;
@@ -74,6 +91,15 @@ class ExactBackend : public InferenceBackend, public ExplanationBackend {
   size_t liveSize_ = 0;     ///< nodes after the last compaction
   std::vector<Scaled> pos_, neg_;
   Stats stats_;
+
+  bool ddnnf_ = false;
+  Cnf groupCnf_;                   ///< the true node's unit and the groups' exactly-one constraints
+  std::vector<uint32_t> noneVar_;  ///< per group: the variable of "no member"
+  std::vector<double> weight_;     ///< per CNF literal
+  std::map<std::vector<logic::Literal>, Ddnnf> circuits_;
+  size_t circuitNodes_ = 0;  ///< nodes of the circuits kept
+  Ddnnf uncachedCircuit_;
+  std::vector<Scaled> dValue_, dDerivative_;
 };
 
 }  // namespace semap::inference

@@ -153,6 +153,7 @@ struct Outcome {
 Explanation ExactBackend::mostProbableExplanation(const std::vector<logic::EvidenceItem>& evidence,
                                                   bool useProgramEvidence) {
   const std::vector<Literal> key = usedEvidence(evidence, useProgramEvidence);
+  if (ddnnf_) return explainDdnnf(key);
   const Bdd::Ref root = entryFor(key).evidence;
   const Levels levels(program_, factLevel_, pTrue_, pFalse_);
   const uint32_t n = levels.size();

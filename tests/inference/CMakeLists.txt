@@ -6,6 +6,7 @@ set(exact_dir ${PROJECT_SOURCE_DIR}/plugins/inference-exact)
 set(sampling_dir ${PROJECT_SOURCE_DIR}/plugins/inference-sampling)
 add_executable(semap_test_inference ${sources}
   ${exact_dir}/exact_backend.cpp ${exact_dir}/mpe.cpp ${exact_dir}/bdd.cpp ${exact_dir}/variable_order.cpp
+  ${exact_dir}/ddnnf.cpp ${exact_dir}/ddnnf_backend.cpp
   ${sampling_dir}/sampling_backend.cpp)
 target_include_directories(semap_test_inference PRIVATE ${exact_dir} ${sampling_dir})
 target_link_libraries(semap_test_inference PRIVATE semap_kernel semap_warnings GTest::gtest GTest::gtest_main GTest::gmock)

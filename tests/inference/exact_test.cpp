@@ -213,46 +213,12 @@ TEST(Exact, ProgramEvidenceIsTheDefault) {
 // forward algorithm: P(e) is far below the double range at T = 2000.
 TEST(Exact, LongHmmChainDoesNotUnderflow) {
   const int T = 2000;
-  GroundProgram gp;
-  std::vector<Literal> sun(T + 1), rain(T + 1), umbrella(T + 1);
-  std::vector<bool> obs(T + 1);
-  semap::Rng rng(7);
-  for (int t = 1; t <= T; ++t) obs[static_cast<size_t>(t)] = (rng() % 3) == 0;
-  {
-    const int g = gp.addGroup("w0");
-    sun[0] = gp.addFact("sun0", 0.5, g);
-    rain[0] = gp.addFact("rain0", 0.5, g);
-  }
-  for (int t = 1; t <= T; ++t) {
-    const int gs = gp.addGroup("from sun");
-    const Literal ss = gp.addFact("ss", 0.6, gs), sr = gp.addFact("sr", 0.4, gs);
-    const int gr = gp.addGroup("from rain");
-    const Literal rs = gp.addFact("rs", 0.2, gr), rr = gp.addFact("rr", 0.8, gr);
-    const auto tp = static_cast<size_t>(t - 1), tt = static_cast<size_t>(t);
-    sun[tt] = gp.addOr({gp.addAnd({sun[tp], ss}), gp.addAnd({rain[tp], rs})}, "sun");
-    rain[tt] = gp.addOr({gp.addAnd({sun[tp], sr}), gp.addAnd({rain[tp], rr})}, "rain");
-    const Literal ur = gp.addFact("ur", 0.9), us = gp.addFact("us", 0.2);
-    umbrella[tt] = gp.addOr({gp.addAnd({rain[tt], ur}), gp.addAnd({sun[tt], us})}, "umbrella");
-    gp.evidence.push_back(EvidenceItem{umbrella[tt], obs[tt]});
-  }
-  gp.queries = {Query{"sun(T)", sun[T]}};
+  const auto hmm = semap::testing::umbrellaHmm(T, 7);
   auto ex = makeExact();
-  ex.prepare(gp);
+  ex.prepare(hmm.program);
   const auto r = ex.marginals({});
-  // forward algorithm, normalised each step, log P(e) accumulated
-  double fs = 0.5, fr = 0.5, logPe = 0;
-  for (int t = 1; t <= T; ++t) {
-    double ns = fs * 0.6 + fr * 0.2, nr = fs * 0.4 + fr * 0.8;
-    const bool u = obs[static_cast<size_t>(t)];
-    ns *= u ? 0.2 : 0.8;
-    nr *= u ? 0.9 : 0.1;
-    const double z = ns + nr;
-    logPe += std::log(z);
-    fs = ns / z;
-    fr = nr / z;
-  }
-  EXPECT_NEAR(r.marginals[0].probability, fs, 1e-9);
-  EXPECT_LT(logPe, -800);  // P(e) underflows a double: the scaled evaluation must not
+  EXPECT_NEAR(r.marginals[0].probability, hmm.sunAtEnd, 1e-9);
+  EXPECT_LT(hmm.logEvidence, -800);  // P(e) underflows a double: the scaled evaluation must not
   EXPECT_EQ(r.evidenceProbability, 0.0);
   EXPECT_LT(ex.stats().circuitNodes, 40u * T);  // linear in T with the structural order
 }
@@ -381,13 +347,22 @@ TEST(Exact, TheRaceKeepsALocationADAboveTheFactsItSelects) {
   EXPECT_NEAR(a.marginals[0].probability, p0, 1e-12);
   for (size_t q = 0; q < a.marginals.size(); ++q)
     EXPECT_NEAR(a.marginals[q].probability, b.marginals[q].probability, 1e-12);
-  // topdown alone cannot build it within a million nodes
+  // topdown's OBDD alone cannot build it within a million nodes
   auto topdown = makeExact("topdown");
   semap::ParamSet ps(topdown.parameters());
   ps.set("order", std::string("topdown"));
+  ps.set("compiler", std::string("obdd"));
   ps.set("max_nodes", int64_t{1000000});
   topdown.configure(ps);
   EXPECT_THROW(topdown.prepare(gp), ModelError);
+  // while compiler = auto races the d-DNNF against it, which can
+  ps.set("compiler", std::string("auto"));
+  topdown.configure(ps);
+  topdown.prepare(gp);
+  EXPECT_STREQ(topdown.stats().compiler, "ddnnf");
+  const auto c = topdown.marginals({});
+  for (size_t q = 0; q < a.marginals.size(); ++q)
+    EXPECT_NEAR(c.marginals[q].probability, a.marginals[q].probability, 1e-12);
 }
 
 // Past its node budget the evidence cache keeps the sets it has and computes
@@ -431,17 +406,7 @@ TEST(Exact, SetProbabilitiesEqualsRepreparing) {
     kept.prepare(gp);
     for (int round = 0; round < 3; ++round) {
       // new probabilities: independent facts anywhere in [0,1], groups rescaled to stay <= 1
-      std::vector<semap::logic::ProbabilityUpdate> updates;
-      for (size_t f = 0; f < gp.facts.size(); ++f)
-        if (gp.facts[f].group < 0 && rng() % 2) updates.push_back({static_cast<int>(f), (rng() % 1000) / 999.0});
-      for (const auto& grp : gp.groups) {
-        double left = (rng() % 2) ? 1.0 : (rng() % 1000) / 1000.0;
-        for (int m : grp.facts) {
-          const double p = left * ((rng() % 1000) / 1000.0);
-          updates.push_back({m, p});
-          left -= p;
-        }
-      }
+      const auto updates = semap::testing::randomProbabilityUpdates(gp, rng);
       kept.setProbabilities(updates);
       for (const auto& u : updates) gp.facts[static_cast<size_t>(u.fact)].probability = u.probability;
       const auto oracle = semap::testing::enumerateWorlds(gp, gp.evidence);

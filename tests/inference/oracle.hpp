@@ -2,6 +2,7 @@
 // Test-only helpers: a brute-force possible-world enumerator (the oracle) and
 // a generator of random ground programs.
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -115,6 +116,72 @@ inline double bestWorldProbability(const logic::GroundProgram& gp, const std::ve
     if (w > best && holds(value, evidence)) best = w;
   });
   return best;
+}
+
+/// New probabilities for about half the independent facts (anywhere in
+/// [0, 1]) and every group's members (rescaled to sum to at most 1; half the
+/// groups to exactly 1).
+inline std::vector<logic::ProbabilityUpdate> randomProbabilityUpdates(const logic::GroundProgram& gp, Rng& rng) {
+  std::vector<logic::ProbabilityUpdate> updates;
+  for (size_t f = 0; f < gp.facts.size(); ++f)
+    if (gp.facts[f].group < 0 && rng() % 2) updates.push_back({static_cast<int>(f), (rng() % 1000) / 999.0});
+  for (const auto& grp : gp.groups) {
+    double left = (rng() % 2) ? 1.0 : (rng() % 1000) / 1000.0;
+    for (int m : grp.facts) {
+      const double p = left * ((rng() % 1000) / 1000.0);
+      updates.push_back({m, p});
+      left -= p;
+    }
+  }
+  return updates;
+}
+
+/// The umbrella HMM of `steps` steps (two weather states as annotated
+/// disjunctions, an umbrella seen or not at every step as evidence, drawn
+/// by `Rng(seed)`), queried for the last step's sun; with the answer and
+/// ln P(e) by the forward algorithm.
+struct UmbrellaHmm {
+  logic::GroundProgram program;
+  double sunAtEnd = 0;
+  double logEvidence = 0;
+};
+inline UmbrellaHmm umbrellaHmm(int steps, uint64_t seed) {
+  using logic::Literal;
+  UmbrellaHmm out;
+  logic::GroundProgram& gp = out.program;
+  const auto T = static_cast<size_t>(steps);
+  std::vector<Literal> sun(T + 1), rain(T + 1);
+  std::vector<bool> obs(T + 1);
+  Rng rng(seed);
+  for (size_t t = 1; t <= T; ++t) obs[t] = (rng() % 3) == 0;
+  const int g0 = gp.addGroup("w0");
+  sun[0] = gp.addFact("sun0", 0.5, g0);
+  rain[0] = gp.addFact("rain0", 0.5, g0);
+  for (size_t t = 1; t <= T; ++t) {
+    const int gs = gp.addGroup("from sun");
+    const Literal ss = gp.addFact("ss", 0.6, gs), sr = gp.addFact("sr", 0.4, gs);
+    const int gr = gp.addGroup("from rain");
+    const Literal rs = gp.addFact("rs", 0.2, gr), rr = gp.addFact("rr", 0.8, gr);
+    sun[t] = gp.addOr({gp.addAnd({sun[t - 1], ss}), gp.addAnd({rain[t - 1], rs})}, "sun");
+    rain[t] = gp.addOr({gp.addAnd({sun[t - 1], sr}), gp.addAnd({rain[t - 1], rr})}, "rain");
+    const Literal ur = gp.addFact("ur", 0.9), us = gp.addFact("us", 0.2);
+    const Literal umbrella = gp.addOr({gp.addAnd({rain[t], ur}), gp.addAnd({sun[t], us})}, "umbrella");
+    gp.evidence.push_back(logic::EvidenceItem{umbrella, obs[t]});
+  }
+  gp.queries = {logic::Query{"sun(T)", sun[T]}};
+  // forward algorithm, normalised each step, ln P(e) accumulated
+  double fs = 0.5, fr = 0.5;
+  for (size_t t = 1; t <= T; ++t) {
+    double ns = fs * 0.6 + fr * 0.2, nr = fs * 0.4 + fr * 0.8;
+    ns *= obs[t] ? 0.2 : 0.8;
+    nr *= obs[t] ? 0.9 : 0.1;
+    const double z = ns + nr;
+    out.logEvidence += std::log(z);
+    fs = ns / z;
+    fr = nr / z;
+  }
+  out.sunAtEnd = fs;
+  return out;
 }
 
 /// A random ground program: independent facts (some of probability 0 or 1),

@@ -1,6 +1,7 @@
 // Every corpus program that ProbLog2 answers, through both inference-backend
-// plugins: the exact backend within 1e-6 of ProbLog2's answer, the sampling
-// backend within 4 of its own standard errors (issue 4's corpus check).
+// plugins: the exact backend (each of its compilers) within 1e-6 of
+// ProbLog2's answer, the sampling backend within 4 of its own standard
+// errors (issue 4's corpus check).
 
 #include <gtest/gtest.h>
 
@@ -24,12 +25,16 @@ std::vector<std::string> answeredFiles() {
   return {files.begin(), files.end()};
 }
 
-std::shared_ptr<InferenceBackend> backendPlugin(const std::string& name, uint64_t seed) {
+// "exact", "exact/obdd", "exact/ddnnf" (the exact plugin with that compiler), "sampling"
+std::shared_ptr<InferenceBackend> backendPlugin(const std::string& config, uint64_t seed) {
+  const std::string name = config.substr(0, config.find('/'));
   const std::string path = std::string(SEMAP_PLUGIN_DIR) + "/libsemap-" + name + ".so";
   if (!std::filesystem::exists(path)) return nullptr;
   auto b = std::dynamic_pointer_cast<InferenceBackend>(loadPluginFile(path));
   if (b) {
-    b->configure(ParamSet(b->parameters()));
+    ParamSet params(b->parameters());
+    if (config.find('/') != std::string::npos) params.set("compiler", config.substr(config.find('/') + 1));
+    b->configure(params);
     b->setSeed(seed);
   }
   return b;
@@ -47,7 +52,7 @@ TEST_P(CorpusBackends, ExactAndSamplingAgreeWithProblog2) {
   ASSERT_TRUE(program.loadFile(kCorpus + "/" + file, sink)) << sink.renderToString();
   GroundProgram gp = program.ground();
   const uint64_t seed = 20261213;
-  for (const std::string backend : {"exact", "sampling"}) {
+  for (const std::string backend : {"exact", "exact/obdd", "exact/ddnnf", "sampling"}) {
     auto b = backendPlugin(backend, seed);
     if (!b) GTEST_SKIP() << "plugin " << backend << " not built";
     InferenceResult r;
@@ -64,8 +69,8 @@ TEST_P(CorpusBackends, ExactAndSamplingAgreeWithProblog2) {
     for (const auto& m : r.marginals) {
       auto it = expected.find(canonicalName(m.query));
       if (it == expected.end()) continue;
-      if (backend == "exact") {
-        EXPECT_NEAR(m.probability, it->second, 1e-6) << file << ": " << m.query;
+      if (backend != "sampling") {
+        EXPECT_NEAR(m.probability, it->second, 1e-6) << file << ": " << m.query << " (" << backend << ")";
       } else {
         EXPECT_NEAR(m.probability, it->second, 4 * m.standardError + 1e-9)
             << file << ": " << m.query << " (sampling, seed " << seed << ", se " << m.standardError << ")";

@@ -169,9 +169,12 @@ TEST(Cli, ProbAndCompileTakeTheInferenceParametersOfTheRunConfig) {
   CliRun ok = semapCli("prob '" + program.string() + "'", SEMAP_PLUGIN_DIR);
   EXPECT_EQ(ok.rc, 0) << ok.out;
   EXPECT_THAT(ok.out, HasSubstr("a(30):\t"));
-  // a node budget too small for the program: the backend must have been given it
-  CliRun small = semapCli("--set inference.max_nodes=1000 --set inference.order=index prob '" + program.string() + "'",
-                          SEMAP_PLUGIN_DIR);
+  // a node budget too small for the program's OBDD: the backend must have been given it
+  CliRun small = semapCli(
+      "--set inference.max_nodes=1000 --set inference.order=index --set inference.compiler=obdd "
+      "prob '" +
+          program.string() + "'",
+      SEMAP_PLUGIN_DIR);
   EXPECT_EQ(small.rc, 1) << small.out;
   EXPECT_THAT(small.out, HasSubstr("max_nodes = 1000"));
   CliRun bogus = semapCli("--set inference.order=bogus compile '" + std::string(SEMAP_SOURCE_DIR) +
