@@ -110,9 +110,9 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
   // compiler = auto: the d-DNNF joins the race of the OBDD's orders below,
   // once a round's OBDDs have all failed, under the round's node budget and
   // kDdnnfWorkPerNode clause visits a node for each order tried (about the
-  // time the round's OBDDs took): programs whose OBDD fits the first round (2^16 nodes) never
-  // meet it, and noisy-or networks under evidence, whose OBDD grows
-  // exponentially, get their d-DNNF in milliseconds
+  // time the round's OBDDs took): programs whose OBDD fits the first round
+  // (2^16 nodes) never meet it, and noisy-or networks under evidence, whose
+  // OBDD grows exponentially, get their d-DNNF in milliseconds
   const bool raceDdnnf = compiler == "auto";
   auto tryDdnnf = [&](size_t cap, size_t orders) {
     if (!raceDdnnf) return false;
