@@ -237,17 +237,21 @@ class DdnnfBuilder {
     std::vector<uint32_t> longClauses;  ///< active clauses of 3 or more literals, sorted
     uint32_t branch = 0;                ///< its variable in the most active clauses
   };
-  struct KeyHash {
-    size_t operator()(const std::vector<uint32_t>& k) const {
-      uint64_t h = 0x9E3779B97F4A7C15ull ^ k.size();
-      for (uint32_t x : k) {
-        h ^= x;
-        h *= 0xBF58476D1CE4E5B9ull;
-        h ^= h >> 31;
+  // a component's key: its sorted variables, then its sorted long clauses,
+  // each list as LEB128 varints of the gaps (the first gap from -1, so no
+  // gap is 0), the lists split by a 0 byte; a quarter of four bytes a number
+  static void appendGaps(const std::vector<uint32_t>& sorted, std::string& key) {
+    uint64_t last = 0;
+    for (uint32_t x : sorted) {
+      uint64_t gap = uint64_t{x} + 1 - last;
+      last = uint64_t{x} + 1;
+      while (gap >= 0x80) {
+        key.push_back(static_cast<char>((gap & 0x7F) | 0x80));
+        gap >>= 7;
       }
-      return static_cast<size_t>(h);
+      key.push_back(static_cast<char>(gap));
     }
-  };
+  }
 
   bool isTrue(uint32_t l) const { return val_[l >> 1] == ((l & 1u) ? 2 : 1); }
   bool isFalse(uint32_t l) const { return val_[l >> 1] == ((l & 1u) ? 1 : 2); }
@@ -408,11 +412,11 @@ class DdnnfBuilder {
   }
 
   uint32_t compile(const Component& comp) {
-    std::vector<uint32_t> key;
+    std::string key;
     key.reserve(comp.vars.size() + comp.longClauses.size() + 1);
-    key.insert(key.end(), comp.vars.begin(), comp.vars.end());
-    key.push_back(Ddnnf::kNone);
-    key.insert(key.end(), comp.longClauses.begin(), comp.longClauses.end());
+    appendGaps(comp.vars, key);
+    key.push_back('\0');
+    appendGaps(comp.longClauses, key);
     if (auto it = cache_.find(key); it != cache_.end()) {
       ++stats_.cacheHits;
       return it->second;
@@ -449,7 +453,7 @@ class DdnnfBuilder {
       out_.kids_.push_back(branch[1]);
       result = add({Ddnnf::Kind::Or, first, first + 2});
     }
-    cacheBytes_ += key.size() * sizeof(uint32_t) + 64;
+    cacheBytes_ += key.size() + 64;
     if (cacheBytes_ > cacheBudget_) {
       cache_.clear();
       cacheBytes_ = 0;
@@ -510,7 +514,7 @@ class DdnnfBuilder {
   Ddnnf out_;
   std::vector<uint32_t> litNode_, freeNode_;
   uint32_t falseNode_ = 0, trueNode_ = 0;
-  std::unordered_map<std::vector<uint32_t>, uint32_t, KeyHash> cache_;
+  std::unordered_map<std::string, uint32_t> cache_;
   DdnnfStats stats_;
 };
 
