@@ -430,6 +430,11 @@ TEST(Cli, ProbLfiLearnsTheParametersFromExamples) {
   EXPECT_THAT(r.out, HasSubstr("t(_)::heads(C):\t0.6666666667\nt(0.5)::fair:\t0\n"));
   EXPECT_THAT(r.out, HasSubstr("% log-likelihood: -1.909542505 (2 examples, "));
   EXPECT_THAT(slurp(learnt), HasSubstr("(0.6666666666666666 :: heads(V1)) :- coin(V1).\n0.0 :: fair.\n"));
+  // lfi's default compiler is the d-DNNF; the run config's OBDD learns the same
+  CliRun obdd = shell("SEMAP_PLUGIN_PATH='" SEMAP_PLUGIN_DIR "' '" SEMAP_CLI "' --set inference.compiler=obdd prob '" +
+                      model.string() + "' --lfi '" + examples.string() + "' 2>&1");
+  EXPECT_EQ(obdd.rc, 0) << obdd.out;
+  EXPECT_EQ(obdd.out, r.out);
   CliRun json = shell(cli + "--lfi '" + examples.string() + "' --json 2>/dev/null");
   ASSERT_EQ(json.rc, 0) << json.out;
   const auto j = nlohmann::json::parse(json.out);
