@@ -74,6 +74,9 @@ std::vector<ParamSpec> ExactBackend::parameters() const {
                         "(the program's Tseitin CNF compiled top-down into a d-DNNF by search with component "
                         "caching, as ProbLog2's -k ddnnf; one circuit per evidence set), or auto (the OBDD, and "
                         "the d-DNNF under the same growing budget once the OBDD's orders fail one)"),
+      ParamSpec::choice("prefer", "obdd", {"obdd", "ddnnf"},
+                        "compiler = auto: the compiler tried first in each round of the budget (ddnnf suits many "
+                        "queries and evidence sets, as learning asks for: all marginals in one downward pass)"),
       ParamSpec::integer("max_nodes", 50000000, 1000, 2000000000.0,
                          "refuse (ModelError) when the BDD would grow past this many nodes (16 bytes each), or the "
                          "d-DNNF past this many (12 bytes each, and 4 per edge)"),
@@ -114,6 +117,7 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
   // (2^16 nodes) never meet it, and noisy-or networks under evidence, whose
   // OBDD grows exponentially, get their d-DNNF in milliseconds
   const bool raceDdnnf = compiler == "auto";
+  const bool preferDdnnf = raceDdnnf && params_.getString("prefer") == "ddnnf";
   auto tryDdnnf = [&](size_t cap, size_t orders) {
     if (!raceDdnnf) return false;
     try {
@@ -164,6 +168,11 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
       return (total - static_cast<double>(progress[i])) / static_cast<double>(std::max<size_t>(gain[i], 1));
     };
     for (size_t cap = std::min<size_t>(maxNodes, size_t{1} << 16);; cap = std::min(maxNodes, cap * 4)) {
+      if (preferDdnnf && tryDdnnf(cap, candidates.size())) {
+        bdd_.reset();
+        stats_.compileSeconds = secondsSince(t0) - stats_.orderSeconds;
+        return;
+      }
       std::vector<size_t> tryOrder(candidates.size());
       for (size_t i = 0; i < tryOrder.size(); ++i) tryOrder[i] = i;
       std::stable_sort(tryOrder.begin(), tryOrder.end(), [&](size_t a, size_t b) {
@@ -193,7 +202,7 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
         if (built != best) build(candidates[static_cast<size_t>(best)], roots, cap);
         break;
       }
-      if (tryDdnnf(cap, candidates.size())) {
+      if (!preferDdnnf && tryDdnnf(cap, candidates.size())) {
         bdd_.reset();
         stats_.compileSeconds = secondsSince(t0) - stats_.orderSeconds;
         return;

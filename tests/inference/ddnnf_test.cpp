@@ -10,7 +10,9 @@
 
 #include "exact_backend.hpp"
 #include "oracle.hpp"
+#include "semap/core/diagnostics.hpp"
 #include "semap/core/error.hpp"
+#include "semap/logic/engine.hpp"
 
 using semap::ModelError;
 using semap::inference::Cnf;
@@ -268,4 +270,35 @@ TEST(Ddnnf, TheAutoCompilerRacesTheDdnnfWhenTheObddFails) {
   // and the d-DNNF's own node limit
   auto tiny = makeBackend("ddnnf", 1000);
   EXPECT_THROW(tiny.prepare(noisyOr(60, 3)), ModelError);
+}
+
+// prefer = ddnnf (what `semap prob --lfi` asks for) tries the d-DNNF first
+// in each round: an HMM gets it; ProbLog2's grid_7, whose d-DNNF passes the
+// first round's budget (476 131 nodes) and whose OBDD does not, keeps the OBDD.
+TEST(Ddnnf, PreferDdnnfTriesItFirstAndFallsBackToTheObdd) {
+  auto preferring = [] {
+    ExactBackend b;
+    semap::ParamSet ps(b.parameters());
+    ps.set("prefer", std::string("ddnnf"));
+    b.configure(ps);
+    return b;
+  };
+  const auto hmm = semap::testing::umbrellaHmm(40, 3);
+  auto a = preferring();
+  a.prepare(hmm.program);
+  EXPECT_STREQ(a.stats().compiler, "ddnnf");
+  EXPECT_NEAR(a.marginals({}).marginals[0].probability, hmm.sunAtEnd, 1e-12);
+  auto plain = makeBackend("auto");
+  plain.prepare(hmm.program);
+  EXPECT_STREQ(plain.stats().compiler, "obdd");
+
+  semap::logic::Program program;
+  semap::DiagnosticSink sink;
+  ASSERT_TRUE(program.loadFile(std::string(SEMAP_SHARED_DIR) + "/problog/bench/grid_7.pl", sink))
+      << sink.renderToString();
+  const GroundProgram grid = program.ground();
+  auto b = preferring();
+  b.prepare(grid);
+  EXPECT_STREQ(b.stats().compiler, "obdd");
+  EXPECT_NEAR(b.marginals({}).marginals[0].probability, 0.7006986797, 1e-9);
 }

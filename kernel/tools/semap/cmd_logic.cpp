@@ -472,9 +472,10 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
     // exact backend's d-DNNF gives them all from one downward pass over one
     // circuit per example, where the OBDD conjoins each fact with each
     // example (a 40-step HMM, 60 examples, 50 iterations: 0.5 s and 14 MB
-    // against 8.0 s and 434 MB). The run config's compiler still wins.
-    const ConfiguredBackend configured =
-        configuredBackend(po, options, {{"compiler", ParamValue(std::string("ddnnf"))}});
+    // against 7.9 s and 434 MB), so its race tries the d-DNNF first (where
+    // the d-DNNF grows faster, as on smokers, it fails its first budget in
+    // milliseconds and the OBDD goes on). The run config's choice still wins.
+    const ConfiguredBackend configured = configuredBackend(po, options, {{"prefer", ParamValue(std::string("ddnnf"))}});
     printLearned(po, options, program, grounding, *configured.backend, configured.exact);
     if (po.stats) printGroundingStats(program, nullptr);
     return;
