@@ -520,9 +520,11 @@ class DdnnfBuilder {
 
 namespace {
 // Runs `job` on a thread with a stack of `bytes` (the search recurses once
-// per decision), or on this one when no such thread can be made.
+// per decision), or, when no such thread can be made (an address-space
+// limit), on this one if `small` says the search is shallow enough for it;
+// otherwise a ModelError, never a stack overflow.
 template <class F>
-void onLargeStack(size_t bytes, F& job) {
+void onLargeStack(size_t bytes, bool small, F& job) {
   struct Context {
     F* job;
     std::exception_ptr error;
@@ -547,6 +549,9 @@ void onLargeStack(size_t bytes, F& job) {
     pthread_attr_destroy(&attr);
   }
   if (!started) {
+    if (!small)
+      throw ModelError("exact inference: no thread with a " + std::to_string(bytes >> 20) +
+                       " MB stack for the d-DNNF search (an address-space limit?); use compiler = obdd");
     job();
     return;
   }
@@ -562,9 +567,13 @@ Ddnnf compileDdnnf(const Cnf& cnf, const std::vector<uint32_t>& scope, const std
     DdnnfBuilder builder(cnf, named, limits);
     result = builder.run(scope, stats);
   };
-  // a frame of the search is a few hundred bytes; one per decision depth
-  const size_t stack = std::min<size_t>(size_t{2} << 30, (size_t{64} << 20) + size_t{1024} * cnf.variables());
-  onLargeStack(stack, job);
+  // the search's deepest stack, measured: 605 KB on a 2 000-step HMM (34 004
+  // variables), 83 KB on hmm_200 (3 404), 26 KB on K8: under 25 bytes a
+  // variable; this allows ten times that
+  const size_t stack = std::min<size_t>(size_t{1} << 30, (size_t{8} << 20) + size_t{256} * cnf.variables());
+  // without its own thread the search runs on the caller's stack (a TBB
+  // worker's is 4 MB): only small formulas may
+  onLargeStack(stack, cnf.variables() <= 4096, job);
   return result;
 }
 

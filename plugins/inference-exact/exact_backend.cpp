@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <new>
 #include <sstream>
 
 #include "semap/core/error.hpp"
@@ -123,7 +124,9 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
     try {
       prepareDdnnf(cap, cap * kDdnnfWorkPerNode * orders);
       return true;
-    } catch (const ModelError&) {
+    } catch (const ModelError&) {  // past the round's budget: the OBDD goes on
+      return false;
+    } catch (const std::bad_alloc&) {  // the d-DNNF is the extra here: its memory must not fail the race
       return false;
     }
   };
