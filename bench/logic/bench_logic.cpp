@@ -472,7 +472,7 @@ int main(int argc, char** argv) {
   }
 
   // ---- 1. ProbLog2's benchmark programs through reader, grounder and exact backend ----
-  std::printf("== ProbLog2's benchmark programs (%s): exact backend (OBDD, order auto) ==\n", dir.c_str());
+  std::printf("== ProbLog2's benchmark programs (%s): exact backend (compiler auto, order auto) ==\n", dir.c_str());
   std::printf("ProbLog2 ms = its in-process time from bench/README.md (faster backend); speed-up = that / our "
               "read+ground+compile+eval\n");
   const auto expected = readExpected(fs::path(dir) / "expected.tsv");

@@ -82,7 +82,7 @@ std::vector<ParamSpec> ExactBackend::parameters() const {
                          "refuse (ModelError) when the BDD would grow past this many nodes (16 bytes each), or the "
                          "d-DNNF past this many (12 bytes each, and 4 per edge)"),
       ParamSpec::integer("component_cache_mb", 1024, 1, 1048576,
-                         "compiler = ddnnf: megabytes of cached components' keys, past which the cache is emptied "
+                         "the d-DNNF compiler: megabytes of cached components' keys, past which the cache is emptied "
                          "(same circuit, more search)"),
       ParamSpec::integer("cache_nodes", static_cast<double>(kCacheNodeBudget), 0, 2000000000.0,
                          "nodes the conditioned circuits of the evidence sets seen may keep (at least twice the "
