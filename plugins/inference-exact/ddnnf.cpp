@@ -238,8 +238,9 @@ class DdnnfBuilder {
     uint32_t branch = 0;                ///< its variable in the most active clauses
   };
   // a component's key: its sorted variables, then its sorted long clauses,
-  // each list as LEB128 varints of the gaps (the first gap from -1, so no
-  // gap is 0), the lists split by a 0 byte; a quarter of four bytes a number
+  // each list as LEB128 varints of the gaps (the first gap counted from -1,
+  // so no gap is 0), the two lists split by a 0 byte: about one byte a
+  // number instead of four
   static void appendGaps(const std::vector<uint32_t>& sorted, std::string& key) {
     uint64_t last = 0;
     for (uint32_t x : sorted) {
@@ -325,8 +326,6 @@ class DdnnfBuilder {
     }
   }
 
-  // the residual formula over `vars` (those unassigned) as components, and
-  // the variables in no active clause
   // the residual formula over `vars` (those unassigned; sorted) as
   // components, and the variables in no active clause. `longClauses` (sorted)
   // holds every active clause of three or more literals: the parts' lists
