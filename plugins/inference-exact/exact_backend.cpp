@@ -424,6 +424,28 @@ InferenceResult ExactBackend::marginals(const std::vector<EvidenceItem>& evidenc
   return result;
 }
 
+std::vector<std::pair<std::string, std::string>> ExactBackend::statistics() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  auto add = [&](const char* key, auto value) {
+    std::ostringstream os;
+    os << value;
+    out.emplace_back(key, os.str());
+  };
+  add("compiler", stats_.compiler);
+  add("variables", stats_.variables);
+  add("compile_seconds", stats_.compileSeconds);
+  add("circuit_nodes", stats_.circuitNodes);
+  if (ddnnf_) {
+    add("circuit_edges", stats_.circuitEdges);
+    add("decisions", stats_.search.decisions);
+    add("conflicts", stats_.search.conflicts);
+    add("cache_hits", stats_.search.cacheHits);
+  } else {
+    add("bdd_nodes", stats_.bddNodes);
+  }
+  return out;
+}
+
 void ExactBackend::setProbabilities(const std::vector<logic::ProbabilityUpdate>& updates) {
   if (!prepared_) throw Error("exact inference: setProbabilities() called before prepare()");
   for (const auto& u : updates) {

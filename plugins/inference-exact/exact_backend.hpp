@@ -19,7 +19,7 @@ namespace semap::inference {
 /// Exact marginals by knowledge compilation into an OBDD or a d-DNNF
 /// (parameter `compiler`), and most probable explanations by max-product
 /// over the same circuit.
-class ExactBackend : public InferenceBackend, public ExplanationBackend {
+class ExactBackend : public InferenceBackend, public ExplanationBackend, public InferenceStatistics {
  public:
   /// What the last prepare() and marginals() built, for benchmarks and logs.
   struct Stats {
@@ -46,6 +46,9 @@ class ExactBackend : public InferenceBackend, public ExplanationBackend {
   Explanation mostProbableExplanation(const std::vector<logic::EvidenceItem>& evidence,
                                       bool useProgramEvidence = true) override;
   const Stats& stats() const { return stats_; }
+  /// stats() as text: the compiler kept, its circuit, compile time (and the
+  /// d-DNNF's search counts).
+  std::vector<std::pair<std::string, std::string>> statistics() const override;
 
  private:
   struct EvidenceEntry {

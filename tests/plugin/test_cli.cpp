@@ -184,6 +184,32 @@ TEST(Cli, ProbAndCompileTakeTheInferenceParametersOfTheRunConfig) {
   EXPECT_THAT(bogus.out, HasSubstr("parameter 'order' must be one of"));
 }
 
+// `prob --stats` says what the backend did (the optional InferenceStatistics
+// interface, through the kernel's guard): which compiler the exact backend
+// kept; a backend without the interface prints no such line.
+TEST(Cli, ProbStatsSaysWhichCompilerTheExactBackendKept) {
+  semap::test::PluginFolder folder;
+  const std::filesystem::path program = folder.dir / "alarm.pl";
+  {
+    std::ofstream(program) << "0.1::burglary. 0.2::earthquake.\nalarm :- burglary. alarm :- earthquake.\n"
+                              "evidence(alarm).\nquery(burglary).\n";
+  }
+  const std::string file = " prob '" + program.string() + "' --stats";
+  CliRun plain = semapCli(file, SEMAP_PLUGIN_DIR);
+  ASSERT_EQ(plain.rc, 0) << plain.out;
+  EXPECT_THAT(plain.out, HasSubstr("exact: compiler obdd, variables 2, compile_seconds "));
+  EXPECT_THAT(plain.out, HasSubstr(", bdd_nodes "));
+  CliRun ddnnf = semapCli("--set inference.compiler=ddnnf" + file, SEMAP_PLUGIN_DIR);
+  ASSERT_EQ(ddnnf.rc, 0) << ddnnf.out;
+  EXPECT_THAT(ddnnf.out, HasSubstr("exact: compiler ddnnf, variables "));
+  EXPECT_THAT(ddnnf.out, HasSubstr(", decisions "));
+  EXPECT_THAT(ddnnf.out, HasSubstr("burglary:\t0.3571428571"));  // 0.1 / (1 - 0.9 * 0.8)
+  CliRun sampling = semapCli(file + " --backend sampling", SEMAP_PLUGIN_DIR);
+  ASSERT_EQ(sampling.rc, 0) << sampling.out;
+  EXPECT_THAT(sampling.out, Not(HasSubstr("sampling: compiler")));
+  EXPECT_THAT(sampling.out, HasSubstr("sampling: effective sample size"));
+}
+
 // ProbLog2's `query:\tprobability` lines whatever the backend (a sampling
 // run's `\t+- SE` broke scripts, audit K), and everything in --json.
 TEST(Cli, ProbPrintsProbLogLinesOrOneJsonObject) {

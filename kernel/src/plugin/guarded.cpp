@@ -215,7 +215,9 @@ class GuardedSolver final : public GuardedBase<Solver> {
   }
 };
 
-class GuardedInference final : public GuardedBase<InferenceBackend>, public ExplanationBackend {
+class GuardedInference final : public GuardedBase<InferenceBackend>,
+                               public ExplanationBackend,
+                               public InferenceStatistics {
  public:
   using GuardedBase::GuardedBase;
   void prepare(const logic::GroundProgram& program) override {
@@ -275,6 +277,13 @@ class GuardedInference final : public GuardedBase<InferenceBackend>, public Expl
     if (std::isnan(e.logProbability) || e.logProbability > 1e-9)
       throw PluginError(name_, "mostProbableExplanation() returned ln P(world) = " + formatBound(e.logProbability));
     return e;
+  }
+
+  // the other optional interface: nothing to say when the plugin has it not
+  std::vector<std::pair<std::string, std::string>> statistics() const override {
+    auto* inner = dynamic_cast<const InferenceStatistics*>(inner_.get());
+    if (!inner) return {};
+    return guarded(name_, "statistics()", [&] { return inner->statistics(); });
   }
 
  private:

@@ -19,6 +19,7 @@ Plugin::~Plugin() = default;
 Solver::~Solver() = default;
 InferenceBackend::~InferenceBackend() = default;
 ExplanationBackend::~ExplanationBackend() = default;
+InferenceStatistics::~InferenceStatistics() = default;
 Partitioner::~Partitioner() = default;
 
 SolveResult stoppedDuringSetUp(const pomdp::Model& model, const pomdp::Vector& initialBelief, pomdp::SolveStatus status,

@@ -371,6 +371,18 @@ ConfiguredBackend configuredBackend(const ProbOptions& po, const GlobalOptions& 
   return {std::move(backend), config.inference.name, exact};
 }
 
+// `--stats`: what the backend says it did (the optional InferenceStatistics;
+// the guard answers nothing for a plugin without it), one line on stderr
+void printInferenceStats(const std::string& name, const InferenceBackend& backend) {
+  const auto* stats = dynamic_cast<const InferenceStatistics*>(&backend);
+  if (!stats) return;
+  const auto pairs = stats->statistics();
+  if (pairs.empty()) return;
+  std::cerr << name << ":";
+  for (size_t i = 0; i < pairs.size(); ++i) std::cerr << (i ? ", " : " ") << pairs[i].first << " " << pairs[i].second;
+  std::cerr << "\n";
+}
+
 // `--stats`: the last grounding's statistics on stderr (and the ground program's size)
 void printGroundingStats(const logic::Program& program, const logic::GroundProgram* gp) {
   const auto& s = program.stats();
@@ -556,6 +568,7 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
   if (po.stats) {
     printGroundingStats();
     if (!exact) std::cerr << "sampling: effective sample size " << r.samples << ", P(evidence) " << r.evidenceProbability << "\n";
+    printInferenceStats(backendName, *backend);
   }
 }
 

@@ -3,6 +3,7 @@
 /// logic program.
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "semap/logic/ground_program.hpp"
@@ -66,6 +67,18 @@ class SEMAP_VISIBLE ExplanationBackend {
   /// ModelError when P(evidence) = 0.
   virtual Explanation mostProbableExplanation(const std::vector<logic::EvidenceItem>& evidence,
                                               bool useProgramEvidence = true) = 0;
+};
+
+/// An optional interface an inference backend may implement besides
+/// InferenceBackend, found with dynamic_cast like ExplanationBackend: what its
+/// last prepare() and marginals() did (the exact backend: the compiler its
+/// race kept, circuit sizes, search counts), as (name, value) pairs in a
+/// fixed order, for `semap prob --stats` and for logs.
+class SEMAP_VISIBLE InferenceStatistics {
+ public:
+  /// Defined in libsemap (the key function).
+  virtual ~InferenceStatistics();
+  virtual std::vector<std::pair<std::string, std::string>> statistics() const = 0;
 };
 
 }  // namespace semap
