@@ -72,6 +72,14 @@ void ExactBackend::prepareDdnnf(size_t maxNodes, size_t maxWork) {
   }
   weight_.assign(2 * static_cast<size_t>(groupCnf_.variables()), 1.0);
   setDdnnfWeights();
+  // the circuits name the facts, the groups' "none" and the queries; every
+  // other variable is a gate (weight 1, set by the facts). The evidence sets'
+  // CNFs add clauses to groupCnf_, never variables
+  named_.assign(groupCnf_.variables(), 0);
+  for (size_t f = 0; f < program_.facts.size(); ++f)
+    named_[Cnf::variableOf(cnfLiteral(program_.factLiteral(static_cast<int>(f))))] = 1;
+  for (uint32_t v : noneVar_) named_[v] = 1;
+  for (const auto& q : program_.queries) named_[static_cast<size_t>(logic::nodeOf(q.literal))] = 1;
   stats_.variables = groupCnf_.variables();
   circuits_.clear();
   circuitNodes_ = 0;
@@ -150,18 +158,11 @@ const Ddnnf& ExactBackend::circuitFor(const std::vector<Literal>& key, size_t ma
   for (Literal l : key) cnf.addClause({cnfLiteral(l)});
   stats_.compiledNodes = gates;
   const size_t cacheBytes = static_cast<size_t>(params_.getInt("component_cache_mb")) << 20;
-  // the circuit names the facts, the groups' "none" and the queries; every
-  // other variable is a gate (weight 1, set by the facts)
-  std::vector<char> named(cnf.variables(), 0);
-  for (size_t f = 0; f < program_.facts.size(); ++f)
-    named[Cnf::variableOf(cnfLiteral(program_.factLiteral(static_cast<int>(f))))] = 1;
-  for (uint32_t v : noneVar_) named[v] = 1;
-  for (const auto& q : program_.queries) named[static_cast<size_t>(logic::nodeOf(q.literal))] = 1;
   DdnnfLimits limits;
   limits.maxNodes = maxNodes;
   limits.maxWork = maxWork;
   limits.cacheBytes = cacheBytes;
-  Ddnnf circuit = compileDdnnf(cnf, scope, named, limits, &stats_.search);
+  Ddnnf circuit = compileDdnnf(cnf, scope, named_, limits, &stats_.search);
   stats_.circuitNodes = circuit.size();
   stats_.circuitEdges = circuit.edges();
   // kept as the OBDD route keeps its evidence sets: the program's own always,

@@ -26,8 +26,8 @@ constexpr Bdd::Ref kUncompiled = 0xFFFFFFFFu;
 constexpr size_t kMaxCachedEvidenceSets = 4096;
 constexpr size_t kCacheNodeBudget = size_t{1} << 23;
 // compiler = auto: the d-DNNF's clause visits per node of the round's budget
-// (on smokers, graphs and grids the search makes 0.8-1.2e8 visits a second,
-// the OBDD 3-5e6 nodes)
+// and order tried (the search makes 0.8-1.2e8 visits a second on smokers,
+// graphs and grids; what failed tries cost is in docs/logic.md)
 constexpr size_t kDdnnfWorkPerNode = 32;
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
@@ -112,17 +112,19 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
     return;
   }
   // compiler = auto: the d-DNNF joins the race of the OBDD's orders below,
-  // once a round's OBDDs have all failed, under the round's node budget and
-  // kDdnnfWorkPerNode clause visits a node for each order tried (about the
-  // time the round's OBDDs took): programs whose OBDD fits the first round
-  // (2^16 nodes) never meet it, and noisy-or networks under evidence, whose
-  // OBDD grows exponentially, get their d-DNNF in milliseconds
+  // once a round's OBDDs have all failed (or, prefer = ddnnf, before them),
+  // under the round's node budget and kDdnnfWorkPerNode clause visits a node
+  // for each order tried: programs whose OBDD fits the first round (2^16
+  // nodes) never meet it, and noisy-or networks under evidence, whose OBDD
+  // grows exponentially, get their d-DNNF in milliseconds
   const bool raceDdnnf = compiler == "auto";
   const bool preferDdnnf = raceDdnnf && params_.getString("prefer") == "ddnnf";
   auto tryDdnnf = [&](size_t cap, size_t orders) {
     if (!raceDdnnf) return false;
     try {
       prepareDdnnf(cap, cap * kDdnnfWorkPerNode * orders);
+      bdd_.reset();
+      stats_.compileSeconds = secondsSince(t0) - stats_.orderSeconds;
       return true;
     } catch (const ModelError&) {  // past the round's budget: the OBDD goes on
       return false;
@@ -151,14 +153,16 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
     // (smokers_25 10.8 s against force's 2.7 s, a 5-state HMM of 200 steps
     // 72 s against 14 s), where a circuit at most 4 times the smallest
     // costs little more to evaluate
+    // (a set order is the race's one candidate: it meets the d-DNNF)
     std::vector<std::vector<int>> candidates;
-    if (name != "auto") candidates.push_back(factOrder(program_, roots, parseOrderHeuristic(name)));
-    for (OrderHeuristic h : {OrderHeuristic::TopDown, OrderHeuristic::Force, OrderHeuristic::GroupsFirst}) {
-      if (name != "auto") break;
-      std::vector<int> order = factOrder(program_, roots, h);
-      if (std::find(candidates.begin(), candidates.end(), order) == candidates.end())
-        candidates.push_back(std::move(order));
-    }
+    if (name != "auto")
+      candidates.push_back(factOrder(program_, roots, parseOrderHeuristic(name)));
+    else
+      for (OrderHeuristic h : {OrderHeuristic::TopDown, OrderHeuristic::Force, OrderHeuristic::GroupsFirst}) {
+        std::vector<int> order = factOrder(program_, roots, h);
+        if (std::find(candidates.begin(), candidates.end(), order) == candidates.end())
+          candidates.push_back(std::move(order));
+      }
     stats_.orderSeconds = secondsSince(t0);
     // ground nodes each candidate compiled before the budget ran out, and
     // how many more than in the round before: the candidate expected to
@@ -171,11 +175,7 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
       return (total - static_cast<double>(progress[i])) / static_cast<double>(std::max<size_t>(gain[i], 1));
     };
     for (size_t cap = std::min<size_t>(maxNodes, size_t{1} << 16);; cap = std::min(maxNodes, cap * 4)) {
-      if (preferDdnnf && tryDdnnf(cap, candidates.size())) {
-        bdd_.reset();
-        stats_.compileSeconds = secondsSince(t0) - stats_.orderSeconds;
-        return;
-      }
+      if (preferDdnnf && tryDdnnf(cap, candidates.size())) return;
       std::vector<size_t> tryOrder(candidates.size());
       for (size_t i = 0; i < tryOrder.size(); ++i) tryOrder[i] = i;
       std::stable_sort(tryOrder.begin(), tryOrder.end(), [&](size_t a, size_t b) {
@@ -205,11 +205,7 @@ void ExactBackend::prepare(const logic::GroundProgram& program) {
         if (built != best) build(candidates[static_cast<size_t>(best)], roots, cap);
         break;
       }
-      if (!preferDdnnf && tryDdnnf(cap, candidates.size())) {
-        bdd_.reset();
-        stats_.compileSeconds = secondsSince(t0) - stats_.orderSeconds;
-        return;
-      }
+      if (!preferDdnnf && tryDdnnf(cap, candidates.size())) return;
       if (cap >= maxNodes) throw ModelError(failure);
     }
   }

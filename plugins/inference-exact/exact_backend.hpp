@@ -98,6 +98,7 @@ class ExactBackend : public InferenceBackend, public ExplanationBackend, public 
   bool ddnnf_ = false;
   Cnf groupCnf_;                   ///< the true node's unit and the groups' exactly-one constraints
   std::vector<uint32_t> noneVar_;  ///< per group: the variable of "no member"
+  std::vector<char> named_;        ///< per CNF variable: whether the circuits keep its literals
   std::vector<double> weight_;     ///< per CNF literal
   std::map<std::vector<logic::Literal>, Ddnnf> circuits_;
   size_t circuitNodes_ = 0;  ///< nodes of the circuits kept
