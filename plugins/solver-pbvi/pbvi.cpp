@@ -53,6 +53,10 @@ std::vector<ParamSpec> PbviSolver::parameters() const {
                          "to b0 (0 = off)"),
       ParamSpec::integer("trajectory_join", 10, 0.0, 1e6,
                          "at most this many beliefs of those runs join B after every sweep (0 = none)"),
+      ParamSpec::boolean("past_waits", true,
+                         "in a model with IR factors, where the policy waits without committing (its action leaves "
+                         "the belief as it is), the trajectory_backups runs go on with another action: the best by "
+                         "one step of lookahead or a random one (false = they wait)"),
       ParamSpec::boolean("prune", true,
                          "after every sweep drop the vectors not best at any belief of B (values on B unchanged)"),
       ParamSpec::choice("initial", "blind", {"blind", "min-reward"},
@@ -116,6 +120,7 @@ SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& in
   const int backedUpTrajectories = static_cast<int>(p.getInt("trajectory_backups"));
   const size_t joinTrajectories = static_cast<size_t>(p.getInt("trajectory_join"));
   const bool prune = p.getBool("prune");
+  const bool pastWaits = p.getBool("past_waits");
   const bool randomExpansion = p.getString("expansion") == "random";
   const int policyDepth = std::clamp(static_cast<int>(std::ceil(2.0 / (1.0 - ctx.discount()))), 10, 200);
   std::vector<AlphaVector> gamma;
@@ -215,7 +220,7 @@ SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& in
         Rng rng = seeder.stream("pbvi.trajectories", static_cast<uint64_t>(sweeps));
         std::vector<SparseBelief> visited;
         const size_t before = B.size();
-        if (pomdp::backUpGreedyTrajectories(ctx, gamma, gm, b0, backedUpTrajectories, policyDepth, rng,
+        if (pomdp::backUpGreedyTrajectories(ctx, gamma, gm, b0, {backedUpTrajectories, policyDepth, pastWaits}, rng,
                                             joinTrajectories > 0 ? &visited : nullptr,
                                             [&] { return watch.interrupted(); }) > 0)
           nextValues = pomdp::valuesAt(gm, B);
@@ -298,7 +303,8 @@ SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& in
       Rng policyRng = seeder.stream("pbvi.policy", static_cast<uint64_t>(expansions));
       const size_t quota = std::max<size_t>(added, 1);
       size_t fromPolicy = 0;
-      for (const auto& b : pomdp::greedyTrajectoryBeliefs(ctx, gm, gamma, b0, policyTrajectories, policyDepth, policyRng)) {
+      for (const auto& b : pomdp::greedyTrajectoryBeliefs(ctx, gm, gamma, b0,
+                                                          {policyTrajectories, policyDepth, pastWaits}, policyRng)) {
         if (B.size() >= maxBeliefs || fromPolicy >= quota) break;
         if (beliefSet.insert(b)) ++fromPolicy;
       }

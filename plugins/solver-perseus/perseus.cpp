@@ -159,7 +159,7 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
     double passImprovement = 0;
     if (backedUpTrajectories > 0) {
       Rng rng = seeder.stream("perseus.trajectories", static_cast<uint64_t>(stage));
-      if (pomdp::backUpGreedyTrajectories(ctx, V, Vm, b0, backedUpTrajectories, policyDepth, rng, nullptr,
+      if (pomdp::backUpGreedyTrajectories(ctx, V, Vm, b0, {backedUpTrajectories, policyDepth}, rng, nullptr,
                                           [&] { return watch.interrupted(); }) > 0) {
         std::vector<double> raised = pomdp::valuesAt(Vm, B);
         for (size_t i = 0; i < n; ++i) passImprovement = std::max(passImprovement, raised[i] - values[i]);
@@ -244,7 +244,8 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
     if (policyTrajectories > 0 && n < maxBeliefs) {
       Rng policyRng = seeder.stream("perseus.policy", static_cast<uint64_t>(stage));
       const size_t before = n;
-      for (const auto& b : pomdp::greedyTrajectoryBeliefs(ctx, Vm, V, b0, policyTrajectories, policyDepth, policyRng)) {
+      for (const auto& b :
+           pomdp::greedyTrajectoryBeliefs(ctx, Vm, V, b0, {policyTrajectories, policyDepth}, policyRng)) {
         if (B.size() >= maxBeliefs) break;
         beliefSet.insert(b);
       }

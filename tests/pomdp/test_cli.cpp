@@ -351,24 +351,28 @@ TEST(PomdpCli, GraphDrawsTheSolvedTigerPolicy) {
       << "the output may not be an input";
 }
 
-// PBVI's random-action expansion (Pineau et al. 2006's SSRA) on a room of 8
-// placements, where the paper's exploratory expansion keeps adding moves (a
-// move's successor lies at L1 = 2 from every belief at the old position) and
-// B never holds a belief certain enough to commit: 0 against a policy that
-// finds the book. Both converge on their belief sets of 3000 in about 2 s.
-TEST(PomdpCli, PbviRandomExpansionFindsValueWhereTheExploratoryOneFindsNone) {
+// PBVI on a room of 8 placements (the rooms example's study). The paper's
+// exploratory expansion keeps adding moves (a move's successor lies at L1 = 2
+// from every belief at the old position), so B never holds a belief certain
+// enough to commit, and the greedy runs that could find one follow the free
+// doNothing, the best vector at b0: 0, against a policy that finds the book.
+// Pineau et al. 2006's random-action expansion (SSRA) finds some value; the
+// greedy runs that step past a wait that commits to nothing (past_waits, the
+// default) find about what Perseus does (1.28 in 10 s).
+TEST(PomdpCli, PbviFindsValueOnARoomWhereTheWaitingPolicyFindsNone) {
   const fs::path rooms = scratch("rooms");
   CliResult compiled = runCli("compile " + std::string(SEMAP_SOURCE_DIR) +
                               "/examples/rooms/rooms.world --emit pomdpx --out " + rooms.string());
   ASSERT_EQ(compiled.code, 0) << compiled.err;
-  auto lowerBound = [&](const std::string& expansion) {
-    CliResult r = runCli("--threads 1 --set solver.expansion=" + expansion + " solve " +
-                         (rooms / "rooms-study.pomdpx").string() + " --solver pbvi --timeout 60 --json");
+  auto lowerBound = [&](const std::string& settings) {
+    CliResult r = runCli("--threads 1 " + settings + " solve " + (rooms / "rooms-study.pomdpx").string() +
+                         " --solver pbvi --timeout 60 --json");
     EXPECT_EQ(r.code, 0) << r.err;
-    const auto j = nlohmann::json::parse(r.out);
-    EXPECT_EQ(j.at("status"), "converged") << r.out;
-    return j.at("lower_bound").get<double>();
+    return nlohmann::json::parse(r.out).at("lower_bound").get<double>();
   };
-  EXPECT_NEAR(lowerBound("exploratory"), 0.0, 1e-9);
-  EXPECT_GT(lowerBound("random"), 0.2);
+  // both converge on their belief sets of 3000 in about a second
+  EXPECT_NEAR(lowerBound("--set solver.past_waits=false"), 0.0, 1e-9);
+  EXPECT_GT(lowerBound("--set solver.past_waits=false --set solver.expansion=random"), 0.2);
+  // this one goes on to the time limit; 100 sweeps take about 3 s
+  EXPECT_GT(lowerBound("--set solver.max_iterations=100"), 1.0);
 }

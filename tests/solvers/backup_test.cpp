@@ -366,7 +366,7 @@ TEST(Backup, GreedyTrajectoryBackupsNeverLowerAValue) {
   Rng rng(9);
   for (int pass = 0; pass < 60; ++pass) {
     std::vector<SparseBelief> visited;
-    backUpGreedyTrajectories(ctx, gamma, gm, b0, 2, 20, rng, &visited);
+    backUpGreedyTrajectories(ctx, gamma, gm, b0, {2, 20}, rng, &visited);
     EXPECT_FALSE(visited.empty());
     ASSERT_EQ(gm.size(), gamma.size());
     const std::vector<double> after = valuesAt(gm, B);
@@ -378,9 +378,43 @@ TEST(Backup, GreedyTrajectoryBackupsNeverLowerAValue) {
   std::vector<AlphaVector> g1 = blindPolicyVectors(ctx), g2 = g1;
   AlphaMatrix m1(g1), m2(g2);
   Rng r1(4), r2(4);
-  EXPECT_EQ(backUpGreedyTrajectories(ctx, g1, m1, b0, 3, 15, r1), backUpGreedyTrajectories(ctx, g2, m2, b0, 3, 15, r2));
+  EXPECT_EQ(backUpGreedyTrajectories(ctx, g1, m1, b0, {3, 15}, r1),
+            backUpGreedyTrajectories(ctx, g2, m2, b0, {3, 15}, r2));
   ASSERT_EQ(g1.size(), g2.size());
   for (size_t j = 0; j < g1.size(); ++j) EXPECT_EQ(g1[j].values, g2[j].values);
+}
+
+// A free wait that commits to nothing (the compiled partitions' doNothing) is
+// the best blind vector at b0 of a room: runs that follow it only revisit b0,
+// so their backups learn nothing. With pastWaits they go on with random
+// actions, and the backups of those beliefs, leaf to root, find what looking
+// and committing is worth; but only the policy's own beliefs are reported.
+TEST(Backup, GreedyRunsStepPastAWaitThatCommitsToNothing) {
+  const Model m = roomModel(3, 1, 1.0, 9.0, 0.1, 0.05, 0.95, true);
+  const BackupContext ctx(m);
+  const SparseBelief b0(m.initialBelief);
+  const std::vector<AlphaVector> blind = blindPolicyVectors(ctx);
+  ASSERT_EQ(blind[bestVector(blind, b0)].action, ctx.numActions() - 1);  // the wait
+  const AlphaMatrix blindMatrix(blind);
+  for (bool pastWaits : {false, true}) {
+    SCOPED_TRACE(pastWaits ? "past waits" : "waiting");
+    Rng policyRng(6);
+    const auto policyBeliefs = greedyTrajectoryBeliefs(ctx, blindMatrix, blind, b0, {5, 30, pastWaits}, policyRng);
+    std::vector<AlphaVector> gamma = blind;
+    AlphaMatrix gm(gamma);
+    Rng rng(5);
+    const size_t added = backUpGreedyTrajectories(ctx, gamma, gm, b0, {20, 30, pastWaits}, rng);
+    if (!pastWaits) {
+      ASSERT_EQ(policyBeliefs.size(), 5u * 30u);  // b0, again and again
+      for (const auto& b : policyBeliefs) EXPECT_LT(l1Distance(b, b0), 1e-12);
+      EXPECT_EQ(added, 0u);
+      EXPECT_EQ(valueAt(gamma, m.initialBelief), 0.0);
+    } else {
+      EXPECT_TRUE(policyBeliefs.empty()) << policyBeliefs.size();  // each run left the policy at once
+      EXPECT_GT(added, 0u);
+      EXPECT_GT(valueAt(gamma, m.initialBelief), 1.0);
+    }
+  }
 }
 
 TEST(Backup, EmptyValueFunctionThrows) {

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -250,6 +251,26 @@ TEST(Perseus, TheAutomaticBeliefSetStopsAtTwoMillionSupportEntries) {
   configure(*solver, {{"policy_beliefs", ParamValue(int64_t{0})}, {"trajectory_backups", ParamValue(int64_t{0})}});
   const SolveResult small = solver->solve(narrow, narrow.initialBelief, t, 3);
   EXPECT_EQ(beliefsIn(small.message), 1500u) << small.message;
+}
+
+// The compiled partitions' free doNothing is the best blind vector at b0, so
+// PBVI's greedy runs waited there, and in a room of 8 waypoints whose commit
+// reward is the apartment's (0.19, beta 0.9) its exploratory expansion never
+// reached a belief from which looking pays: it kept the wait's 0. Stepping
+// past the wait with random actions (past_waits) finds a positive value.
+TEST(Pbvi, StepsPastTheFreeWaitOfARoom) {
+  auto solver = loadSolverPlugin("pbvi");
+  const pomdp::Model room = roomModel(8, 1, 0.19, 1.71, 0.1, 0.05, 0.95, true);
+  pomdp::Termination t;
+  t.timeLimitSeconds = 120;
+  t.maxIterations = 120;
+  std::map<bool, SolveResult> result;
+  for (bool past : {false, true}) {
+    configure(*solver, {{"past_waits", ParamValue(past)}});
+    result[past] = solver->solve(room, room.initialBelief, t, 1);
+  }
+  EXPECT_EQ(result[false].lowerBound, 0.0) << result[false].message;
+  EXPECT_GT(result[true].lowerBound, 0.03) << result[true].message;
 }
 
 // Every in-tree solver: set-up on a large model heeds the limits

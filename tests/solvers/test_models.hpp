@@ -67,9 +67,11 @@ inline pomdp::Model largeIdleModel(int states) {
 /// (cost `lookCost`) reports per object "yes" with 0.8 when it is at the robot's
 /// waypoint and 0.2 otherwise. Each object has an IR factor with one commit
 /// choice per value: +rc when right, -ri when wrong (beta = ri/(rc+ri)).
+/// With `wait`, a last action "wait" that costs nothing and changes nothing
+/// (the compiled partitions' doNothing: T = I, one certain observation).
 /// Joint state: robot, then the objects (first most significant).
 inline pomdp::Model roomModel(int waypoints, int objects, double rc = 1.0, double ri = 9.0, double moveCost = 0.1,
-                              double lookCost = 0.05, double discount = 0.95) {
+                              double lookCost = 0.05, double discount = 0.95, bool wait = false) {
   pomdp::Model m;
   m.name = "room" + std::to_string(waypoints) + "x" + std::to_string(objects);
   const int values = waypoints + 1;  // last value = none
@@ -89,13 +91,14 @@ inline pomdp::Model roomModel(int waypoints, int objects, double rc = 1.0, doubl
   }
   for (int w = 0; w < waypoints; ++w) m.actionNames.push_back("move_w" + std::to_string(w));
   m.actionNames.push_back("look");
+  if (wait) m.actionNames.push_back("wait");
   const int O = 1 << objects;
   for (int o = 0; o < O; ++o) {
     std::string name;
     for (int k = 0; k < objects; ++k) name += ((o >> k) & 1) ? "y" : "n";
     m.observationNames.push_back(name);
   }
-  const int A = waypoints + 1;
+  const int A = waypoints + 1 + (wait ? 1 : 0);
   m.reward = Eigen::MatrixXd::Zero(S, A);
   for (int a = 0; a < A; ++a) {
     std::vector<Eigen::Triplet<double>> t, ob;
@@ -105,6 +108,9 @@ inline pomdp::Model roomModel(int waypoints, int objects, double rc = 1.0, doubl
         t.emplace_back(s, next, 1.0);
         ob.emplace_back(s, 0, 1.0);  // moving observes nothing
         m.reward(s, a) = -moveCost;
+      } else if (a > waypoints) {  // wait
+        t.emplace_back(s, s, 1.0);
+        ob.emplace_back(s, 0, 1.0);
       } else {
         t.emplace_back(s, s, 1.0);
         m.reward(s, a) = -lookCost;

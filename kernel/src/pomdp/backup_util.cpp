@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <random>
 #include <string>
 #include <unordered_map>
 
@@ -16,6 +17,8 @@
 namespace semap::pomdp {
 
 namespace {
+
+constexpr double kSameBelief = 1e-12;  // L1 distance under which a successor is its own belief
 
 uint64_t hashCombine(uint64_t h, uint64_t v) { return splitmix64(h ^ (v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2))); }
 
@@ -45,6 +48,67 @@ uint64_t hashBelief(const SparseBelief& b) {
     h = hashCombine(h, static_cast<uint64_t>(std::llround(b.mass[k] * 1e10)));
   }
   return h;
+}
+
+// The best action at b by one step of lookahead on `gamma`, R(b,a) + gamma
+// sum_o p(o|b,a) max_alpha alpha.b_ao, among those with a successor other
+// than b itself; -1 when none has. (IR rewards do not depend on the domain
+// action, so they leave the choice unchanged.)
+int bestChangingAction(const BackupContext& context, const AlphaMatrix& gamma, const SparseBelief& b) {
+  double bestQ = -std::numeric_limits<double>::infinity();
+  int best = -1;
+  for (int a = 0; a < context.numActions(); ++a) {
+    bool changes = false;
+    double q = b.dot(context.reward(a));
+    for (const BeliefSuccessor& next : successors(context, b, a)) {
+      changes = changes || !(l1Distance(next.belief, b) < kSameBelief);
+      double v = 0;
+      gamma.argmax(next.belief, &v);
+      q += context.discount() * next.probability * v;
+    }
+    if (changes && q > bestQ) {
+      bestQ = q;
+      best = a;
+    }
+  }
+  return best;
+}
+
+enum class Step { Impossible, Followed, SteppedPast };
+
+// One step of a greedy run from b in `state`: the best vector's action, or,
+// with runs.pastWaits in a model with IR factors, where that is a wait that
+// commits to nothing (b_ao = b for the sampled o, every IR choice null),
+// another action: with probability 1/2 the best by one step of lookahead of
+// those that can change b, otherwise one drawn at random. Writes the
+// successor into `next` and advances `state`.
+Step greedyStep(const BackupContext& context, const AlphaMatrix& gamma, const std::vector<AlphaVector>& vectors,
+                const GreedyRuns& runs, const SparseBelief& b, int& state, Rng& rng, SparseBelief& next) {
+  auto step = [&](int a) {
+    const int nextState = sampleNextState(context, state, a, rng);
+    const int o = sampleObservation(context, nextState, a, rng);
+    if (updateBelief(context, b, a, o, next) <= 0) return false;
+    state = nextState;
+    return true;
+  };
+  const AlphaVector& best = vectors[gamma.argmax(b)];
+  const int before = state;
+  if (!step(best.action)) return Step::Impossible;
+  if (!runs.pastWaits || !context.hasInformationRewards() || context.numActions() < 2 ||
+      !(l1Distance(next, b) < kSameBelief))
+    return Step::Followed;
+  // a wait that commits to a value is the policy's own plan: keep it
+  if (std::any_of(best.irChoices.begin(), best.irChoices.end(), [](int c) { return c >= 0; })) return Step::Followed;
+  // the lookahead alone keeps to the cheapest look (the vectors know nothing
+  // yet); random actions alone rarely chain enough looks in a large room
+  int other = -1;
+  if (std::bernoulli_distribution(0.5)(rng)) other = bestChangingAction(context, gamma, b);
+  if (other < 0) {
+    other = std::uniform_int_distribution<int>(0, context.numActions() - 2)(rng);
+    if (other >= best.action) ++other;
+  }
+  state = before;
+  return step(other) ? Step::SteppedPast : Step::Impossible;
 }
 
 }  // namespace
@@ -135,45 +199,41 @@ bool BeliefSet::insert(const SparseBelief& b) {
 
 std::vector<SparseBelief> greedyTrajectoryBeliefs(const BackupContext& context, const AlphaMatrix& gamma,
                                                   const std::vector<AlphaVector>& vectors, const SparseBelief& b0,
-                                                  int trajectories, int depth, Rng& rng) {
+                                                  const GreedyRuns& runs, Rng& rng) {
   std::vector<SparseBelief> visited;
   if (gamma.empty() || b0.size() == 0) return visited;
   SparseBelief b, next;
-  for (int run = 0; run < trajectories; ++run) {
+  for (int run = 0; run < runs.trajectories; ++run) {
     b = b0;
     int state = sampleState(b0, rng);
-    for (int t = 0; t < depth; ++t) {
-      const int a = vectors[gamma.argmax(b)].action;
-      const int nextState = sampleNextState(context, state, a, rng);
-      const int o = sampleObservation(context, nextState, a, rng);
-      if (updateBelief(context, b, a, o, next) <= 0) break;
+    for (int t = 0; t < runs.depth; ++t) {
+      // past a wait the run is no longer the policy's
+      if (greedyStep(context, gamma, vectors, runs, b, state, rng, next) != Step::Followed) break;
       visited.push_back(next);
       std::swap(b, next);
-      state = nextState;
     }
   }
   return visited;
 }
 
 size_t backUpGreedyTrajectories(const BackupContext& context, std::vector<AlphaVector>& vectors, AlphaMatrix& gamma,
-                                const SparseBelief& b0, int trajectories, int depth, Rng& rng,
+                                const SparseBelief& b0, const GreedyRuns& runs, Rng& rng,
                                 std::vector<SparseBelief>* visited, const std::function<bool()>& stop) {
   size_t added = 0;
   if (gamma.empty() || b0.size() == 0) return added;
   std::vector<SparseBelief> path;
   SparseBelief next;
-  for (int run = 0; run < trajectories; ++run) {
+  for (int run = 0; run < runs.trajectories; ++run) {
     path.assign(1, b0);
     int state = sampleState(b0, rng);
-    for (int t = 0; t < depth; ++t) {
-      const int a = vectors[gamma.argmax(path.back())].action;
-      const int nextState = sampleNextState(context, state, a, rng);
-      const int o = sampleObservation(context, nextState, a, rng);
-      if (updateBelief(context, path.back(), a, o, next) <= 0) break;
+    size_t policyPart = 0;  // path[1..policyPart]: the beliefs the policy itself meets
+    for (int t = 0; t < runs.depth; ++t) {
+      const Step step = greedyStep(context, gamma, vectors, runs, path.back(), state, rng, next);
+      if (step == Step::Impossible) break;
+      if (step == Step::Followed && policyPart + 1 == path.size()) policyPart = path.size();
       path.push_back(next);
-      state = nextState;
     }
-    if (visited) visited->insert(visited->end(), path.begin() + 1, path.end());
+    if (visited) visited->insert(visited->end(), path.begin() + 1, path.begin() + 1 + policyPart);
     // leaf to root: each backup sees the vectors its successors just gained
     for (size_t k = path.size(); k-- > 0;) {
       if (stop && stop()) return added;

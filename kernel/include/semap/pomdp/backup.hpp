@@ -239,29 +239,47 @@ class BeliefSet {
   std::unordered_multimap<uint64_t, size_t> index_;
 };
 
-/// The beliefs visited by `trajectories` runs of the greedy policy of
-/// `vectors` (packed in `gamma`) from b0, each of at most `depth` steps with
+/// How the solvers' runs of their greedy policy from b0 go.
+struct GreedyRuns {
+  int trajectories = 0;  ///< number of runs
+  int depth = 0;         ///< steps per run, at most
+  /// In a model with IR factors, where the best vector's action is a wait
+  /// that commits to nothing (it leaves the belief as it is, b_ao = b for
+  /// the sampled o, and every IR choice is null), take another action
+  /// instead: with probability 1/2 the best by one step of lookahead of
+  /// those that can change the belief, otherwise one drawn at random.
+  /// Waiting forever is all such a vector promises, and a run that waits
+  /// only revisits its belief: a policy that still idles everywhere (a free
+  /// doNothing before any look has paid) would never leave b0. The beliefs
+  /// after the first such step are not the policy's: they are backed up but
+  /// not reported as visited.
+  bool pastWaits = false;
+};
+
+/// The beliefs visited by `runs.trajectories` runs of the greedy policy of
+/// `vectors` (packed in `gamma`) from b0, each of at most `runs.depth` steps with
 /// states, observations sampled from the model (reaching beliefs the policy
 /// actually meets, so that backing them up keeps execution consistent with
-/// the bound). In visiting order, b0 excluded; may repeat beliefs.
+/// the bound). In visiting order, b0 excluded; may repeat beliefs. With
+/// runs.pastWaits a run ends at its first step past a wait.
 std::vector<SparseBelief> greedyTrajectoryBeliefs(const BackupContext& context, const AlphaMatrix& gamma,
                                                   const std::vector<AlphaVector>& vectors, const SparseBelief& b0,
-                                                  int trajectories, int depth, Rng& rng);
+                                                  const GreedyRuns& runs, Rng& rng);
 
-/// Runs of the greedy policy of `vectors` (packed in `gamma`) from b0, each
-/// of at most `depth` steps with states and observations sampled from the
+/// Runs of the greedy policy of `vectors` (packed in `gamma`) from b0 (as
+/// `runs` says), with states and observations sampled from the
 /// model, whose beliefs are then backed up from the last one back to b0, each
 /// against the vectors as they stand (so a belief's backup already sees the
 /// vector just found at its successor). A backed-up vector joins `vectors`
 /// (and `gamma`) only when it raises the value at its belief, so no value
 /// anywhere decreases. Runs are sequential (each starts from the vectors the
 /// previous one left) and draw only from `rng`. `stop` is checked before each
-/// backup. Returns the number of vectors added; the beliefs visited (b0
-/// excluded, in visiting order) are appended to `visited` when given.
+/// backup. Returns the number of vectors added; the beliefs the policy
+/// visited (b0 excluded, in visiting order, up to a run's first step past a
+/// wait) are appended to `visited` when given.
 size_t backUpGreedyTrajectories(const BackupContext& context, std::vector<AlphaVector>& vectors, AlphaMatrix& gamma,
-                                const SparseBelief& b0, int trajectories, int depth, Rng& rng,
-                                std::vector<SparseBelief>* visited = nullptr,
-                                const std::function<bool()>& stop = {});
+                                const SparseBelief& b0, const GreedyRuns& runs, Rng& rng,
+                                std::vector<SparseBelief>* visited = nullptr, const std::function<bool()>& stop = {});
 
 /// Watches a pomdp::Termination: time, iterations and the cancel flag.
 class TerminationWatch {
