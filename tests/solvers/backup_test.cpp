@@ -382,6 +382,16 @@ TEST(Backup, GreedyTrajectoryBackupsNeverLowerAValue) {
             backUpGreedyTrajectories(ctx, g2, m2, b0, {3, 15}, r2));
   ASSERT_EQ(g1.size(), g2.size());
   for (size_t j = 0; j < g1.size(); ++j) EXPECT_EQ(g1[j].values, g2[j].values);
+  // the 0.1 signature, kept for plugins built against it, is the same run
+  std::vector<AlphaVector> g3 = blindPolicyVectors(ctx);
+  AlphaMatrix m3(g3);
+  Rng r3(4);
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+  backUpGreedyTrajectories(ctx, g3, m3, b0, 3, 15, r3);
+#pragma GCC diagnostic pop
+  ASSERT_EQ(g3.size(), g1.size());
+  for (size_t j = 0; j < g1.size(); ++j) EXPECT_EQ(g3[j].values, g1[j].values);
 }
 
 // A free wait that commits to nothing (the compiled partitions' doNothing) is

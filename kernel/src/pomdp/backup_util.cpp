@@ -249,6 +249,18 @@ size_t backUpGreedyTrajectories(const BackupContext& context, std::vector<AlphaV
   return added;
 }
 
+std::vector<SparseBelief> greedyTrajectoryBeliefs(const BackupContext& context, const AlphaMatrix& gamma,
+                                                  const std::vector<AlphaVector>& vectors, const SparseBelief& b0,
+                                                  int trajectories, int depth, Rng& rng) {
+  return greedyTrajectoryBeliefs(context, gamma, vectors, b0, GreedyRuns{trajectories, depth}, rng);
+}
+
+size_t backUpGreedyTrajectories(const BackupContext& context, std::vector<AlphaVector>& vectors, AlphaMatrix& gamma,
+                                const SparseBelief& b0, int trajectories, int depth, Rng& rng,
+                                std::vector<SparseBelief>* visited, const std::function<bool()>& stop) {
+  return backUpGreedyTrajectories(context, vectors, gamma, b0, GreedyRuns{trajectories, depth}, rng, visited, stop);
+}
+
 std::optional<SolveStatus> TerminationWatch::reason(int64_t iterations) const {
   if (termination_.cancel && termination_.cancel->load()) return SolveStatus::Cancelled;
   if (clock_.seconds() >= termination_.timeLimitSeconds) return SolveStatus::TimeLimit;

@@ -281,6 +281,18 @@ size_t backUpGreedyTrajectories(const BackupContext& context, std::vector<AlphaV
                                 const SparseBelief& b0, const GreedyRuns& runs, Rng& rng,
                                 std::vector<SparseBelief>* visited = nullptr, const std::function<bool()>& stop = {});
 
+/// The 0.1 signatures, kept so that plugins built against them still load:
+/// `{trajectories, depth}` with pastWaits off, as before.
+[[deprecated("pass a pomdp::GreedyRuns")]] std::vector<SparseBelief> greedyTrajectoryBeliefs(
+    const BackupContext& context, const AlphaMatrix& gamma, const std::vector<AlphaVector>& vectors,
+    const SparseBelief& b0, int trajectories, int depth, Rng& rng);
+[[deprecated("pass a pomdp::GreedyRuns")]] size_t backUpGreedyTrajectories(const BackupContext& context,
+                                                                           std::vector<AlphaVector>& vectors,
+                                                                           AlphaMatrix& gamma, const SparseBelief& b0,
+                                                                           int trajectories, int depth, Rng& rng,
+                                                                           std::vector<SparseBelief>* visited = nullptr,
+                                                                           const std::function<bool()>& stop = {});
+
 /// Watches a pomdp::Termination: time, iterations and the cancel flag.
 class TerminationWatch {
  public:
