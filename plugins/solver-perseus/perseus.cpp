@@ -55,6 +55,10 @@ std::vector<ParamSpec> PerseusSolver::parameters() const {
       ParamSpec::integer("trajectory_backups", 4, 0.0, 1e4,
                          "greedy-policy runs from b0 before every stage whose beliefs are backed up from the last back "
                          "to b0, adding only vectors that raise a value (0 = off)"),
+      ParamSpec::boolean("past_waits", false,
+                         "in a model with IR factors, where the policy waits without committing, those runs go on with "
+                         "another action: the best by one step of lookahead or a random one (PBVI's default; here "
+                         "off: the random walks of B already explore)"),
       ParamSpec::real("stage_precision", 0.0, 0.0, 1e6,
                       "stop when a stage improves no belief by more than this (0 = use the termination's precision)"),
   };
@@ -118,6 +122,7 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
   size_t n = B.size();
   const int policyTrajectories = static_cast<int>(p.getInt("policy_beliefs"));
   const int backedUpTrajectories = static_cast<int>(p.getInt("trajectory_backups"));
+  const bool pastWaits = p.getBool("past_waits");
   const int policyDepth = std::clamp(static_cast<int>(std::ceil(2.0 / (1.0 - ctx.discount()))), 10, 200);
   const size_t maxBeliefs = 2 * std::max(count, n);
 
@@ -159,7 +164,7 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
     double passImprovement = 0;
     if (backedUpTrajectories > 0) {
       Rng rng = seeder.stream("perseus.trajectories", static_cast<uint64_t>(stage));
-      if (pomdp::backUpGreedyTrajectories(ctx, V, Vm, b0, {backedUpTrajectories, policyDepth}, rng, nullptr,
+      if (pomdp::backUpGreedyTrajectories(ctx, V, Vm, b0, {backedUpTrajectories, policyDepth, pastWaits}, rng, nullptr,
                                           [&] { return watch.interrupted(); }) > 0) {
         std::vector<double> raised = pomdp::valuesAt(Vm, B);
         for (size_t i = 0; i < n; ++i) passImprovement = std::max(passImprovement, raised[i] - values[i]);

@@ -273,6 +273,23 @@ TEST(Pbvi, StepsPastTheFreeWaitOfARoom) {
   EXPECT_GT(result[true].lowerBound, 0.03) << result[true].message;
 }
 
+// Perseus has the same rule, off by default (its random walks already
+// explore; on the apartment's rooms it cost 0.2-1.2 %). On the same room its
+// first 30 stages find nothing without it.
+TEST(Perseus, CanStepPastTheFreeWaitOfARoom) {
+  auto solver = loadSolverPlugin("perseus");
+  const pomdp::Model room = roomModel(8, 1, 0.19, 1.71, 0.1, 0.05, 0.95, true);
+  pomdp::Termination t;
+  t.timeLimitSeconds = 120;
+  t.maxIterations = 30;
+  configure(*solver);
+  const SolveResult off = solver->solve(room, room.initialBelief, t, 1);
+  configure(*solver, {{"past_waits", ParamValue(true)}});
+  const SolveResult on = solver->solve(room, room.initialBelief, t, 1);
+  EXPECT_EQ(off.lowerBound, 0.0) << off.message;
+  EXPECT_GT(on.lowerBound, 0.1) << on.message;
+}
+
 // Every in-tree solver: set-up on a large model heeds the limits
 class SolverSetUp : public ::testing::TestWithParam<std::string> {};
 
