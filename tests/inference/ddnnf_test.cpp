@@ -26,6 +26,8 @@ using semap::logic::GroundProgram;
 using semap::logic::Literal;
 using semap::logic::Query;
 
+using semap::testing::dump;
+
 namespace {
 
 ExactBackend makeBackend(const std::string& compiler, int64_t maxNodes = 50000000) {
@@ -35,12 +37,6 @@ ExactBackend makeBackend(const std::string& compiler, int64_t maxNodes = 5000000
   ps.set("max_nodes", maxNodes);
   b.configure(ps);
   return b;
-}
-
-std::string dump(const GroundProgram& gp) {
-  std::ostringstream os;
-  gp.print(os);
-  return os.str();
 }
 
 // Σ over assignments satisfying `cnf` of Π weight(literal), by enumeration

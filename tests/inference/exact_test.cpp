@@ -19,6 +19,8 @@ using semap::logic::GroundProgram;
 using semap::logic::Literal;
 using semap::logic::Query;
 
+using semap::testing::dump;
+
 namespace {
 
 ExactBackend makeExact(const std::string& order = "auto") {
@@ -27,12 +29,6 @@ ExactBackend makeExact(const std::string& order = "auto") {
   ps.set("order", order);
   b.configure(ps);
   return b;
-}
-
-std::string dump(const GroundProgram& gp) {
-  std::ostringstream os;
-  gp.print(os);
-  return os.str();
 }
 
 }  // namespace

@@ -5,12 +5,21 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "semap/core/seeder.hpp"
 #include "semap/logic/ground_program.hpp"
 
 namespace semap::testing {
+
+/// The ground program as text, for a failing test's trace.
+inline std::string dump(const logic::GroundProgram& gp) {
+  std::ostringstream os;
+  gp.print(os);
+  return os.str();
+}
 
 /// P(e) and P(q_i and e) by enumerating every possible world.
 struct OracleAnswer {

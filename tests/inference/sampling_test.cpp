@@ -20,6 +20,8 @@ using semap::logic::GroundProgram;
 using semap::logic::Literal;
 using semap::logic::Query;
 
+using semap::testing::dump;
+
 namespace {
 
 SamplingBackend makeSampler(const std::string& method, int64_t samples) {
@@ -29,12 +31,6 @@ SamplingBackend makeSampler(const std::string& method, int64_t samples) {
   ps.set("samples", samples);
   b.configure(ps);
   return b;
-}
-
-std::string dump(const GroundProgram& gp) {
-  std::ostringstream os;
-  gp.print(os);
-  return os.str();
 }
 
 }  // namespace

@@ -253,39 +253,35 @@ TEST(Perseus, TheAutomaticBeliefSetStopsAtTwoMillionSupportEntries) {
   EXPECT_EQ(beliefsIn(small.message), 1500u) << small.message;
 }
 
-// The compiled partitions' free doNothing is the best blind vector at b0, so
-// PBVI's greedy runs waited there, and in a room of 8 waypoints whose commit
-// reward is the apartment's (0.19, beta 0.9) its exploratory expansion never
-// reached a belief from which looking pays: it kept the wait's 0. Stepping
-// past the wait with random actions (past_waits) finds a positive value.
-TEST(Pbvi, StepsPastTheFreeWaitOfARoom) {
-  auto solver = loadSolverPlugin("pbvi");
+// A room of 8 waypoints with a free wait and the apartment's commit reward
+// (0.19, beta 0.9), solved for `iterations` sweeps or stages (no time limit
+// reached, so the result is the same on any machine).
+SolveResult solveWaitingRoom(const std::string& solverName, bool pastWaits, int64_t iterations) {
+  auto solver = loadSolverPlugin(solverName);
   const pomdp::Model room = roomModel(8, 1, 0.19, 1.71, 0.1, 0.05, 0.95, true);
   pomdp::Termination t;
   t.timeLimitSeconds = 120;
-  t.maxIterations = 120;
-  std::map<bool, SolveResult> result;
-  for (bool past : {false, true}) {
-    configure(*solver, {{"past_waits", ParamValue(past)}});
-    result[past] = solver->solve(room, room.initialBelief, t, 1);
-  }
-  EXPECT_EQ(result[false].lowerBound, 0.0) << result[false].message;
-  EXPECT_GT(result[true].lowerBound, 0.03) << result[true].message;
+  t.maxIterations = iterations;
+  configure(*solver, {{"past_waits", ParamValue(pastWaits)}});
+  return solver->solve(room, room.initialBelief, t, 1);
+}
+
+// The compiled partitions' free doNothing is the best blind vector at b0, so
+// PBVI's greedy runs waited there, and in this room its exploratory expansion
+// never reached a belief from which looking pays: it kept the wait's 0.
+// Stepping past the wait (past_waits, PBVI's default) finds a positive value.
+TEST(Pbvi, StepsPastTheFreeWaitOfARoom) {
+  const SolveResult off = solveWaitingRoom("pbvi", false, 120), on = solveWaitingRoom("pbvi", true, 120);
+  EXPECT_EQ(off.lowerBound, 0.0) << off.message;
+  EXPECT_GT(on.lowerBound, 0.03) << on.message;
 }
 
 // Perseus has the same rule, off by default (its random walks already
 // explore; on the apartment's rooms it cost 0.2-1.2 %). On the same room its
 // first 30 stages find nothing without it.
 TEST(Perseus, CanStepPastTheFreeWaitOfARoom) {
-  auto solver = loadSolverPlugin("perseus");
-  const pomdp::Model room = roomModel(8, 1, 0.19, 1.71, 0.1, 0.05, 0.95, true);
-  pomdp::Termination t;
-  t.timeLimitSeconds = 120;
-  t.maxIterations = 30;
-  configure(*solver);
-  const SolveResult off = solver->solve(room, room.initialBelief, t, 1);
-  configure(*solver, {{"past_waits", ParamValue(true)}});
-  const SolveResult on = solver->solve(room, room.initialBelief, t, 1);
+  EXPECT_FALSE(ParamSet(loadSolverPlugin("perseus")->parameters()).getBool("past_waits"));
+  const SolveResult off = solveWaitingRoom("perseus", false, 30), on = solveWaitingRoom("perseus", true, 30);
   EXPECT_EQ(off.lowerBound, 0.0) << off.message;
   EXPECT_GT(on.lowerBound, 0.1) << on.message;
 }
