@@ -71,8 +71,8 @@ std::vector<ParamSpec> PbviSolver::parameters() const {
 namespace {
 
 constexpr double kSameBelief = 1e-9;  // L1 distance under which two beliefs are one
-constexpr size_t kChunk = 256;
-constexpr int kMaxFailedExpansions = 8;  // fruitless expansions in a row before B is final        // beliefs per parallel backup call (interrupt granularity)
+constexpr size_t kChunk = 256;        // beliefs per parallel backup call (interrupt granularity)
+constexpr int kMaxFailedExpansions = 8;  // fruitless expansions in a row before B is final
 
 ParamSet effectiveParams(const std::vector<ParamSpec>& specs, const ParamSet& set) {
   ParamSet p(specs);

@@ -220,6 +220,60 @@ TEST(Compiler, TaskModelDeliversOnlyWhereTheTargetIs) {
   EXPECT_NEAR(p.model.transition[place].coeff(held, held), 1.0, 1e-12);
 }
 
+TEST(Compiler, TheInitialBeliefHoldsTheKnowledgesEvidence) {
+  // "the cup is in the kitchen" as knowledge: the run and every partition's
+  // model start from the priors conditioned on it, as the exported program
+  // does (they started from the unconditioned priors, audit O)
+  auto w = smallHouse();
+  w.knowledge.push_back(
+      {"in_kitchen :- at(cup, table).\nin_kitchen :- at(cup, cabinet).\n"
+       "evidence(in_kitchen, true).\n",
+       {"<test>", 1, 1}});
+  compile::Compiler c(w, exact());
+  const compile::GlobalBelief& b0 = c.initialBelief();
+  ASSERT_EQ(b0.perObject.size(), 2u);
+  EXPECT_NEAR(b0.perObject[0][0], 0.5, 1e-12);
+  EXPECT_NEAR(b0.perObject[0][1], 0.5, 1e-12);
+  EXPECT_NEAR(b0.perObject[0][2], 0.0, 1e-12);
+  for (double p : b0.perObject[1]) EXPECT_NEAR(p, 1.0 / 3, 1e-12) << "the box is not in the evidence";
+  const auto hall = c.compilePartition({"hall", {2}, {}});
+  EXPECT_NEAR(hall.factored.initialBelief.at(1).at(0), 0.0, 1e-12) << "the cup cannot be on the shelf";
+  EXPECT_NEAR(hall.factored.initialBelief.at(1).at(1), 1.0, 1e-12) << "it is outside the hall";
+  // the exported program says the same
+  const std::string text = c.problogProgram(compile::GlobalBelief::initial(w));
+  EXPECT_NE(text.find("evidence(in_kitchen, true)"), std::string::npos);
+  // knowledge without evidence leaves the priors
+  auto plain = smallHouse();
+  plain.knowledge.push_back({"near_table(X) :- at(X, table).\n", {"<test>", 1, 1}});
+  compile::Compiler d(plain, exact());
+  EXPECT_NEAR(d.initialBelief().perObject[0][2], 1.0 / 3, 1e-12);
+}
+
+TEST(Compiler, TaskModelNeverPutsTheCarriedObjectWhereItCannotBe) {
+  // The cup may be at the table or the shelf, not in the cabinet: held there
+  // it is seen as anywhere at distance 0 (the compile used to ask for its
+  // detection at the cabinet and fail, audit O), and a place beside the box
+  // in the cabinet fails: the robot keeps the cup, for no reward.
+  auto w = taskHouse();
+  w.objects[0].placements = {0, 2};
+  compile::Compiler c(w, exact());
+  world::Partition kitchen{"kitchen", {0, 1}, {}};
+  compile::CompiledPartition p;
+  ASSERT_NO_THROW(p = c.compilePartition(kitchen));
+  EXPECT_NO_THROW(p.model.validate());
+  int place = -1;
+  for (int a = 0; a < p.model.numActions(); ++a)
+    if (p.actions.at(a).kind == compile::DomainAction::Kind::Place) place = a;
+  ASSERT_GE(place, 0);
+  // state: robot, cup (table, none), box (table, cabinet, none), gripper
+  const int heldAtCabinetBoxThere = p.encodeState({1, 0, 1, 1});
+  EXPECT_NEAR(p.model.reward(heldAtCabinetBoxThere, place), -w.robot.placeCost, 1e-12);
+  EXPECT_NEAR(p.model.transition[place].coeff(heldAtCabinetBoxThere, heldAtCabinetBoxThere), 1.0, 1e-12);
+  const int heldAtTableBoxThere = p.encodeState({0, 0, 0, 1});
+  EXPECT_NEAR(p.model.reward(heldAtTableBoxThere, place), 10 - w.robot.placeCost, 1e-12);
+  EXPECT_NEAR(p.model.transition[place].coeff(heldAtTableBoxThere, p.encodeState({0, 0, 0, 2})), 1.0, 1e-12);
+}
+
 TEST(Compiler, TaskModelHandsOffWhereTheTargetMayBeOutside) {
   // The box may be in the hall, outside the kitchen: the kitchen's model lets
   // the robot leave with a cup grasped here, at the value of delivering it

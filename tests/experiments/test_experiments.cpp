@@ -316,6 +316,11 @@ TEST(Experiments, APolicyNoBetterThanStoppingIsWarnedAbout) {
   EXPECT_NE(starved.find("partition living_room: the solved policy is worth no more than doing nothing"),
             std::string::npos)
       << starved;
+  // a time limit that ends every solve before its first bound: no upper
+  // bound to compare, but the solve was cut short (audit O: no warning)
+  const std::string cut = runLog("warn-cut", "--set solver.timeout=1e-9");
+  EXPECT_NE(cut.find("the solve stopped (time_limit)"), std::string::npos) << cut;
+  EXPECT_NE(cut.find("worth no more than doing nothing"), std::string::npos) << cut;
   const std::string solved = runLog("warn-none", "");
   EXPECT_EQ(solved.find("worth no more than doing nothing"), std::string::npos) << solved;
 }
@@ -569,6 +574,42 @@ TEST(Experiments, AnUpdateTheSamplerCannotMakePreciseEnoughIsLifted) {
   }
   EXPECT_NE(readText(out + "/summary.txt").find("instead of inference"), std::string::npos);
   EXPECT_EQ(manifest.at("steps").get<int>(), 30);
+}
+
+// Under a sensor without false positives, an object moved within an episode
+// is seen at one placement and then at another: no world of the program
+// explains both answers (P(e) = 0). That episode's update is lifted from the
+// local posterior instead of ending the run (audit O: exit 1 after step 0).
+TEST(Experiments, CameraAnswersNoWorldExplainsAreLifted) {
+  const auto out = outDir("impossible-camera");
+  const std::string world = out + ".world";
+  std::ofstream(world) << "room a { placement p1 at (0, 0) placement p2 at (1, 0) }\n"
+                          "room b { placement p3 at (3, 0) }\n"
+                          "door a -- b at (2, 0)\n"
+                          "object mug volume 0.3 l\n"
+                          "object can volume 0.3 l\n"
+                          "robot { start at p1 }\n"
+                          "sensor { reference volume 0.1 l false positive 0 range 0.5 m }\n"
+                          "scenario s { initially mug at p1, can at p3 at step 2 move mug to p2 steps 20 }\n";
+  const std::string log = out + ".log";
+  ASSERT_EQ(shell("'" + kCli + "' --seed 1 --threads 1 --config '" + kExamples + "quick.toml' run '" + world +
+                  "' --out '" + out + "' --quiet --no-plots >'" + log + "' 2>&1"),
+            0)
+      << readText(log);
+  const std::string err = readText(log);
+  EXPECT_NE(err.find("fell back to lifting the local posterior"), std::string::npos) << err;
+  EXPECT_NE(err.find("probability 0"), std::string::npos) << err;
+  std::ifstream in(out + "/manifest.json");
+  const auto manifest = nlohmann::json::parse(in);
+  EXPECT_FALSE(manifest.at("failed").get<bool>());
+  EXPECT_EQ(manifest.at("steps").get<int>(), 20);
+  EXPECT_FALSE(manifest.at("lifted_updates").get<std::vector<int>>().empty());
+  // the lifted updates keep what the camera said: the mug is found where it was moved
+  double atP2 = -1;
+  for (const auto& r : readCsv(out + "/beliefs.csv"))
+    if (r.at("step") == "20" && r.at("object") == "mug" && r.at("placement") == "p2")
+      atP2 = std::stod(r.at("probability"));
+  EXPECT_GT(atP2, 0.5);
 }
 
 // `semap online` reads its answers from a file (or named pipe) and writes its

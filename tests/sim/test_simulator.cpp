@@ -132,6 +132,24 @@ TEST(Simulator, GraspAndPlaceCarryTheObject) {
   EXPECT_FALSE(simulator.place());
 }
 
+TEST(Simulator, NothingIsPutDownWhereItCannotBe) {
+  auto w = sim::paperApartment(sim::ApartmentLayout::CarryTask);
+  const int sideboard = w.findPlacement("sideboard"), dining = w.findPlacement("dining_table");
+  w.objects[0].placements = {sideboard};  // the can fits only on the sideboard
+  world::Scenario s;
+  s.initialPlacement = {sideboard, dining};
+  sim::Simulator simulator(w, s, Seeder(3));
+  simulator.moveRobot(sideboard);
+  ASSERT_TRUE(simulator.grasp(0));
+  simulator.moveRobot(dining);
+  EXPECT_FALSE(simulator.place(1)) << "beside the pringles, but the can may not be at the dining table";
+  EXPECT_FALSE(simulator.place()) << "nor put down anywhere there";
+  EXPECT_EQ(simulator.held(), 0);
+  simulator.moveRobot(sideboard);
+  EXPECT_TRUE(simulator.place());
+  EXPECT_EQ(simulator.truePlacement(0), sideboard);
+}
+
 TEST(Simulator, RestoringAStateReplaysTheSameCameraAnswers) {
   const auto w = sim::paperApartment();
   const auto s = staticScenario(w);

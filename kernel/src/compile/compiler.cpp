@@ -97,22 +97,28 @@ double Compiler::falsePositiveProbability(int object, int robotPlacement) {
   return world_.sensor.probabilityYesAbsent();
 }
 
-GlobalBelief Compiler::posterior(const GlobalBelief& prior, const std::vector<Observation>& observations) {
-  if (observations.empty()) return prior;
+const GlobalBelief& Compiler::initialBelief() {
+  if (initial_) return *initial_;
   const auto& w = world_;
-  for (const auto& ob : observations)
-    if (ob.object < 0 || ob.object >= static_cast<int>(w.objects.size()) || ob.robotPlacement < 0 ||
-        ob.robotPlacement >= static_cast<int>(w.placements.size()))
-      throw ModelError("compiler: observation refers to a nonexistent object or placement");
+  GlobalBelief prior = GlobalBelief::initial(w);
+  const bool declaresEvidence = std::any_of(w.knowledge.begin(), w.knowledge.end(), [](const auto& k) {
+    return k.text.find("evidence") != std::string::npos;  // any mention: grounding decides
+  });
+  if (!declaresEvidence) return initial_.emplace(std::move(prior));
   std::ostringstream text;
   writeKnowledgeBase(text, w, false);
   writeBelief(text, w, prior);
-  writeObservations(text, w, observations);
   writeLocationQueries(text, w);
-  logic::GroundProgram g = groundProgramText(text.str(), "<belief update>", w);
+  logic::GroundProgram g = groundProgramText(text.str(), "<initial belief>", w);
+  if (g.evidence.empty()) return initial_.emplace(std::move(prior));  // knowledge that only mentions evidence
+  return initial_.emplace(locationMarginals(g, prior));
+}
+
+GlobalBelief Compiler::locationMarginals(const logic::GroundProgram& g, const GlobalBelief& like) {
+  const auto& w = world_;
   backend_->prepare(g);
   InferenceResult result = backend_->marginals({}, true);
-  GlobalBelief post = prior;
+  GlobalBelief post = like;
   for (size_t i = 0; i < w.objects.size(); ++i) {
     const auto& domain = w.objects[i].placements;
     double total = 0;
@@ -126,6 +132,21 @@ GlobalBelief Compiler::posterior(const GlobalBelief& prior, const std::vector<Ob
     for (double& p : post.perObject[i]) p /= total;  // removes rounding drift only
   }
   return post;
+}
+
+GlobalBelief Compiler::posterior(const GlobalBelief& prior, const std::vector<Observation>& observations) {
+  if (observations.empty()) return prior;
+  const auto& w = world_;
+  for (const auto& ob : observations)
+    if (ob.object < 0 || ob.object >= static_cast<int>(w.objects.size()) || ob.robotPlacement < 0 ||
+        ob.robotPlacement >= static_cast<int>(w.placements.size()))
+      throw ModelError("compiler: observation refers to a nonexistent object or placement");
+  std::ostringstream text;
+  writeKnowledgeBase(text, w, false);
+  writeBelief(text, w, prior);
+  writeObservations(text, w, observations);
+  writeLocationQueries(text, w);
+  return locationMarginals(groundProgramText(text.str(), "<belief update>", w), prior);
 }
 
 }  // namespace semap::compile

@@ -90,6 +90,19 @@ CompiledPartition Compiler::compilePartition(const world::Partition& partition) 
   // held: the gripper values in which the robot holds the carried object
   auto held = [](int g) { return g == kGripperHolding || g == kGripperBrought || g == kGripperCarriedOut; };
   auto canPlace = [](int g) { return g == kGripperHolding || g == kGripperBrought; };
+  // whether the carried object may be put down at a placement: its own
+  // 'only at'/'only in' hold in the gripper too (a place there fails)
+  auto carriedMayBeAt = [&](int placement) {
+    if (!task || w.objective.carried < 0) return false;
+    const auto& domain = w.objects[static_cast<size_t>(w.objective.carried)].placements;
+    return std::find(domain.begin(), domain.end(), placement) != domain.end();
+  };
+  // whether a place at waypoint r with the target at its local value tv
+  // delivers: the target stands there, and the carried object may be put there
+  auto deliversAt = [&](int r, int tv) {
+    return targetK >= 0 && tv < out.objects[targetK].noneValue() &&
+           out.objects[targetK].localPlacements[tv] == out.waypoints[r] && carriedMayBeAt(out.waypoints[r]);
+  };
   for (const auto& f : m.stateFactors) out.factorSizes.push_back(f.size());
   // Fail before any inference when the joint model could not be built anyway
   // (`semap check` asks the same question of the world).
@@ -162,9 +175,7 @@ CompiledPartition Compiler::compilePartition(const world::Partition& partition) 
                   out.objects[carriedK].localPlacements[c] == out.waypoints[r])
                 next = kGripperHolding;
               if (action == place && canPlace(g)) {
-                const bool atTarget = withTarget && tv < tSize - 1 &&
-                                      out.objects[targetK].localPlacements[tv] == out.waypoints[r];
-                if (atTarget) next = kGripperDelivered;  // else the robot keeps it (see the carried object's table)
+                if (withTarget && deliversAt(r, tv)) next = kGripperDelivered;  // else the robot keeps it (see the carried object's table)
               }
               t.probabilities[row * gSize + next] = 1.0;
             }
@@ -198,8 +209,7 @@ CompiledPartition Compiler::compilePartition(const world::Partition& partition) 
         for (int c = 0; c < cSize; ++c)
           for (int g = 0; g < gSize; ++g)
             for (int tv = 0; tv < tSize; ++tv, ++row) {
-              const bool atTarget = tv < tSize - 1 && out.objects[targetK].localPlacements[tv] == out.waypoints[r];
-              const int next = canPlace(g) && atTarget ? out.objects[carriedK].localOf(out.waypoints[r]) : c;
+              const int next = canPlace(g) && deliversAt(r, tv) ? out.objects[carriedK].localOf(out.waypoints[r]) : c;
               t.probabilities[row * cSize + next] = 1.0;
             }
       m.transition(place, cf) = t;
@@ -240,8 +250,15 @@ CompiledPartition Compiler::compilePartition(const world::Partition& partition) 
           pYes = falsePositiveProbability(proj.object, robotPlacement);
         }
         for (int g = 0; g < obsGSize; ++g, ++row) {
-          // in the gripper the object is seen as if at the robot's own placement
-          double p = (carried && held(g)) ? detectionProbability(proj.object, robotPlacement, robotPlacement) : pYes;
+          // in the gripper the object is seen as if at the robot's own
+          // placement, or, where it may not be, at one of its own (the same
+          // distance, 0; the answer is ignored in the global update anyway)
+          double p = pYes;
+          if (carried && held(g)) {
+            const int here =
+                carriedMayBeAt(robotPlacement) ? robotPlacement : w.objects[proj.object].placements.front();
+            p = detectionProbability(proj.object, here, here);
+          }
           t.probabilities[row * 2 + 0] = 1.0 - p;
           t.probabilities[row * 2 + 1] = p;
         }
@@ -295,7 +312,7 @@ CompiledPartition Compiler::compilePartition(const world::Partition& partition) 
       for (int rv = 0; rv < numWaypoints; ++rv)
         for (int g = 0; g < gSize; ++g)
           for (int tv = 0; tv < tSize - 1; ++tv)
-            if (canPlace(g) && out.objects[targetK].localPlacements[tv] == out.waypoints[rv])
+            if (canPlace(g) && deliversAt(rv, tv))
               r.values[(rv * gSize + g) * tSize + tv] = w.objective.taskReward;
       m.rewards.push_back(std::move(r));
     } else if (failedPlace != 0) {
@@ -333,7 +350,7 @@ CompiledPartition Compiler::compilePartition(const world::Partition& partition) 
   }
 
   // ---- initial belief: Eq. 9 of the initial global belief, robot at its first waypoint
-  GlobalBelief initial = GlobalBelief::initial(w);
+  const GlobalBelief& initial = initialBelief();
   for (int k = 0; k < numObjects; ++k) {
     const ObjectProjection& proj = out.objects[k];
     std::vector<double> local(proj.numValues(), 0.0);

@@ -123,7 +123,10 @@ Coordinator::Coordinator(const world::WorldModel& world, std::vector<PartitionPo
     throw Error("coordinator: a task needs the carried and the target object");
   if (settings_.episodeBudget < 1) throw InputError("coordinator: the episode budget must be at least 1 step");
   idle_.assign(partitions_.size(), 0);
-  belief_ = compile::GlobalBelief::initial(world_);
+  belief_ = settings_.initialBelief ? *settings_.initialBelief : compile::GlobalBelief::initial(world_);
+  if (belief_.perObject.size() != world_.objects.size())
+    throw Error("coordinator: the initial belief has " + std::to_string(belief_.perObject.size()) +
+                " objects, the world " + std::to_string(world_.objects.size()));
   shown_ = belief_;
   lastDecayStep_ = environment_.step();
 }
@@ -396,10 +399,13 @@ void Coordinator::runEpisode(int n) {
   if (settings_.update == GlobalUpdate::Program) {
     const std::vector<compile::Observation> evidence = consistentEvidence(observations);
     // An inference backend that cannot reach its precision (a sampler whose
-    // effective sample size stays below min_ess) leaves the update to the
-    // Eq. 13 lift of the local posterior, which holds every observation of
-    // the episode, grasp and place outcomes included; the trace counts it.
-    auto lift = [&](const PrecisionError& e) {
+    // effective sample size stays below min_ess), or camera answers that no
+    // world of the program explains (an object moved within the episode
+    // under a sensor without false positives: seen at one placement, then at
+    // another), leave the update to the Eq. 13 lift of the local posterior,
+    // which holds every observation of the episode, grasp and place outcomes
+    // included; the trace counts it.
+    auto lift = [&](const ModelError& e) {
       log::warn(
           "partition '{}', step {}: the global update by inference fell back to lifting the local posterior "
           "(Eq. 13): {}",
@@ -421,15 +427,21 @@ void Coordinator::runEpisode(int n) {
         std::vector<compile::Observation> camera;
         for (const auto& ob : evidence)
           if (ob.kind == compile::Observation::Kind::Camera) camera.push_back(ob);
-        if (camera.size() == evidence.size()) throw;
-        log::warn(
-            "partition '{}': the program cannot explain the episode's grasp/place outcomes ({}); using the "
-            "camera's answers only",
-            c.partition.name, e.what());
-        try {
-          belief_ = camera.empty() ? episodeStart : posterior_(episodeStart, camera);
-        } catch (const PrecisionError& precision) {
-          lift(precision);
+        if (camera.size() == evidence.size()) {
+          if (dynamic_cast<const ImpossibleEvidence*>(&e) == nullptr) throw;
+          lift(e);
+        } else {
+          log::warn(
+              "partition '{}': the program cannot explain the episode's grasp/place outcomes ({}); using the "
+              "camera's answers only",
+              c.partition.name, e.what());
+          try {
+            belief_ = camera.empty() ? episodeStart : posterior_(episodeStart, camera);
+          } catch (const PrecisionError& precision) {
+            lift(precision);
+          } catch (const ImpossibleEvidence& impossible) {
+            lift(impossible);
+          }
         }
       }
     }

@@ -287,7 +287,8 @@ std::string summaryText(const PreparedWorld& prepared, const TraceSummary& s, co
                                   : std::string(", not recovered (H > 0.5 until the next change or the end)"))
         << "\n";
   if (!s.liftedUpdates.empty()) {
-    out << "global updates by the Eq. 13 lift instead of inference (the backend missed its precision): "
+    out << "global updates by the Eq. 13 lift instead of inference (the backend missed its precision, or no world "
+           "explained the camera's answers): "
         << s.liftedUpdates.size() << ", at step";
     for (int step : s.liftedUpdates) out << " " << step;
     out << "\n";
@@ -365,6 +366,7 @@ PreparedWorld prepareWorld(const std::string& worldPath, const ExperimentOptions
   auto backend = options.config.makeInferenceBackend();
   backend->setSeed(Seeder(options.seed).seedFor("inference"));  // a sampling backend's detection tables
   compile::Compiler compiler(w, backend);
+  prepared.initialBelief = compiler.initialBelief();
   prepared.partitions.resize(parts.size());
   for (size_t n = 0; n < parts.size(); ++n) {
     try {
@@ -465,6 +467,14 @@ PreparedWorld prepareWorld(const std::string& worldPath, const ExperimentOptions
                 "{:.3g}, upper bound {:.3g}), so the robot will not act there; give the solver more trials or "
                 "time, or split the partition (partitions by cluster)",
                 parts[n].name, result.lowerBound, *result.upperBound);
+    else if (result.lowerBound <= stop + 1e-9 && !result.upperBound && result.status != pomdp::SolveStatus::Converged)
+      // no upper bound to say whether acting is worth anything (a solve cut
+      // before its bounds, or a solver without one): a policy stopped early
+      log::warn(
+          "partition {}: the solve stopped ({}) after {:.3g} s with a policy worth no more than doing nothing "
+          "at its start (lower bound {:.3g}), so the robot may never act there; give the solver more time "
+          "(solver.timeout) or trials",
+          parts[n].name, info.status, info.seconds, result.lowerBound);
   });
   return prepared;
 }
@@ -515,8 +525,9 @@ std::unique_ptr<RunParts> makeRun(const PreparedWorld& prepared, const Experimen
   run->simulator = std::make_unique<sim::Simulator>(run->world, *run->world.scenario, seeder);
   // a sampling backend's posteriors: this run's stream
   PosteriorFunction posterior = makePosterior(run->world, options, seeder.seedFor("inference"), run->compiler);
-  run->loop = std::make_unique<Coordinator>(run->world, prepared.partitions, *run->simulator,
-                                            coordinatorSettings(run->world, options), posterior);
+  CoordinatorSettings settings = coordinatorSettings(run->world, options);
+  settings.initialBelief = prepared.initialBelief;
+  run->loop = std::make_unique<Coordinator>(run->world, prepared.partitions, *run->simulator, settings, posterior);
   return run;
 }
 

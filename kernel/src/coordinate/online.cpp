@@ -348,6 +348,7 @@ OnlineResult runOnline(const std::string& worldPath, const ExperimentOptions& op
   StreamEnvironment robot(w, in, out, online.inputName, online.answerTimeout);
   if (transcript) robot.setListener(transcript.get());
   CoordinatorSettings settings = coordinatorSettings(w, o);
+  settings.initialBelief = prepared.initialBelief;
   if (online.steps > 0) settings.steps = online.steps;
   const bool untilClosed = settings.steps <= 0;
   if (untilClosed) settings.steps = std::numeric_limits<int>::max() / 2;

@@ -632,10 +632,15 @@ class Checker {
           continue;
         }
         if (owner[q] >= 0) {
-          error(n.loc, "placement '" + n.text + "' is in two partitions: '" + w_.partitions[owner[q]].name + "' and '" +
-                           p->name.text + "'",
-                owner[q] == static_cast<int>(w_.partitions.size()) ? "it is listed twice here"
-                                                                   : "a placement belongs to exactly one partition");
+          // owner[q] is this partition's index (not yet in w_.partitions) when it lists q twice
+          if (owner[q] == static_cast<int>(w_.partitions.size()))
+            error(n.loc, "placement '" + n.text + "' is listed twice in partition '" + p->name.text + "'",
+                  "remove one of them");
+          else
+            error(n.loc,
+                  "placement '" + n.text + "' is in two partitions: '" + w_.partitions[owner[q]].name + "' and '" +
+                      p->name.text + "'",
+                  "a placement belongs to exactly one partition");
           continue;
         }
         owner[q] = static_cast<int>(w_.partitions.size());
@@ -823,6 +828,21 @@ class Checker {
                                                                 : didYouMean(obj->relation.text, {"next_to"}));
     if (w_.objective.carried >= 0 && w_.objective.carried == w_.objective.target)
       error(obj->target.loc, "the task carries '" + obj->carried.text + "' next to itself");
+    if (w_.objective.carried >= 0 && w_.objective.target >= 0 && w_.objective.carried != w_.objective.target) {
+      // placing puts the carried object at the target's placement, which its
+      // own placements ('only at'/'only in') must allow
+      const auto& carried = w_.objects[static_cast<size_t>(w_.objective.carried)].placements;
+      const auto& target = w_.objects[static_cast<size_t>(w_.objective.target)].placements;
+      const bool meet = std::any_of(target.begin(), target.end(), [&](int q) {
+        return std::find(carried.begin(), carried.end(), q) != carried.end();
+      });
+      if (!carried.empty() && !target.empty() && !meet)
+        error(obj->target.loc,
+              "the task can never be done: '" + obj->carried.text + "' may be at none of the placements of '" +
+                  obj->target.text + "'",
+              "'" + obj->carried.text + "' may be at " + joinQuoted(names(carried)) + ", '" + obj->target.text +
+                  "' at " + joinQuoted(names(target)) + "; widen the 'only at'/'only in' of one of them");
+    }
     if (!w_.robot.hasGripper)
       error(obj->loc, "a carry task needs a robot with a gripper", "add 'gripper' to the robot block");
   }

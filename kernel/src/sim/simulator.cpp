@@ -2,6 +2,7 @@
 
 #include "semap/sim/simulator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -88,6 +89,9 @@ bool Simulator::grasp(int object) {
 bool Simulator::place(int beside) {
   if (state_.held < 0) return false;
   if (beside >= 0 && truePlacement(beside) != state_.robotPlacement) return false;  // the robot keeps it
+  // nor where the object cannot be (its 'only at'/'only in': it does not fit there)
+  const auto& domain = world_.objects[static_cast<size_t>(state_.held)].placements;
+  if (std::find(domain.begin(), domain.end(), state_.robotPlacement) == domain.end()) return false;
   state_.overrides[state_.held] = state_.robotPlacement;
   state_.overrideStep[state_.held] = state_.step;
   state_.held = -1;

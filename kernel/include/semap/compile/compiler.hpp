@@ -15,6 +15,7 @@
 /// WorldModel's vectors; "local" values are a partition's.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -188,6 +189,15 @@ class Compiler {
   /// P(camera says yes for `object` | object out of sight), by inference.
   double falsePositiveProbability(int object, int robotPlacement);
 
+  /// The global belief before any observation: the world's priors (the
+  /// belief block, uniform where it says nothing), conditioned on the
+  /// evidence the world's knowledge declares (`evidence(...)` in a
+  /// `knowledge { }` block), as the exported program is. Computed once; a
+  /// world without knowledge costs no inference. Every partition's initial
+  /// belief is projected from it, and a run starts from it. Knowledge
+  /// evidence that the priors make impossible is a ModelError.
+  const GlobalBelief& initialBelief();
+
   /// The global posterior after `observations`, by inference on the program
   /// with the observations as evidence (a perception event per camera
   /// observation, evidence on the location fact per `Location` one). Evidence
@@ -201,10 +211,14 @@ class Compiler {
 
  private:
   void computeDetectionTable(int object);
+  /// Every object's location marginals in `g` (a program of
+  /// writeLocationQueries' queries) under its evidence, shaped as `like`.
+  GlobalBelief locationMarginals(const logic::GroundProgram& g, const GlobalBelief& like);
 
   const world::WorldModel& world_;
   std::shared_ptr<InferenceBackend> backend_;
   std::vector<double> detectionCache_;  ///< [object][placement][robot], NaN = not computed
+  std::optional<GlobalBelief> initial_;  ///< initialBelief(), once computed
 };
 
 }  // namespace semap::compile

@@ -71,6 +71,9 @@ struct CoordinatorSettings {
   /// and a resume with another is refused by name (it changes the policies'
   /// identities, and the refusal would otherwise blame the model or solver).
   std::optional<uint64_t> seed;
+  /// The global belief at step 0: the compiler's initialBelief() (the priors
+  /// conditioned on the knowledge's evidence); unset = the world's priors.
+  std::optional<compile::GlobalBelief> initialBelief;
 };
 
 /// The state after one step, for the per-step trace.

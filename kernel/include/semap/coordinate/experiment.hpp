@@ -66,6 +66,9 @@ struct PreparedWorld {
   world::WorldModel world;
   std::vector<PartitionPolicy> partitions;
   std::vector<SolveInfo> solves;
+  /// The global belief at step 0 (compile::Compiler::initialBelief): the
+  /// priors conditioned on the knowledge's evidence.
+  compile::GlobalBelief initialBelief;
   std::vector<std::string> inputHashes;  ///< "file: fnv1a" for every file read
   std::string partitioner;               ///< the plugin that made the partitions, or "explicit" (the world's own)
   /// The parameters given to that plugin (the run configuration's, or the
