@@ -436,6 +436,38 @@ TEST(DslLanguage, APlacementFarFromTheRestOfItsRoomIsWarnedOf) {
   EXPECT_TRUE(fine.diagnostics().empty()) << fine.renderToString();
 }
 
+// A value refused has its own error, and no warning reasons from what stands
+// in for it (audit O: the default reference volume, an infinite distance).
+TEST(DslLanguage, NoWarningReasonsFromARefusedValue) {
+  const std::string house = "world flat\nobject mug kind mug volume 0.3 l\n";
+  DiagnosticSink volume;
+  loadWorldFromString(
+      house + "room k { placement a at (1, 1) placement b at (2, 1) }\nsensor { reference volume 0 l }\n",
+      "volume.world", volume);
+  ASSERT_TRUE(volume.hasErrors());
+  EXPECT_EQ(volume.renderToString().find("the camera finds"), std::string::npos) << volume.renderToString();
+  DiagnosticSink far;
+  loadWorldFromString(house + "room k { placement a at (1, 1) placement b at (1e309, 1) placement c at (2, 1) }\n",
+                      "far.world", far);
+  ASSERT_TRUE(far.hasErrors());
+  EXPECT_EQ(far.renderToString().find("from the nearest other placement"), std::string::npos) << far.renderToString();
+}
+
+// "at step N": from step N on, so the run's last step is a step a move may
+// be at (its row shows the moved truth); the step after it is not.
+TEST(DslLanguage, AMoveMayBeAtTheLastStep) {
+  const std::string house =
+      "room a { placement p1 at (0,0) placement p2 at (1,0) }\nobject x volume 1 l\n"
+      "scenario s { initially x at p1  steps 10  at step ";
+  WorldModel w = parseOk(house + "10 move x to p2 }\n");
+  ASSERT_TRUE(w.scenario);
+  EXPECT_EQ(w.scenario->placementAt(0, 10), 1);
+  DiagnosticSink late;
+  loadWorldFromString(house + "11 move x to p2 }\n", "late.world", late);
+  EXPECT_NE(late.renderToString().find("step 11 is after the end of the run (10 steps)"), std::string::npos)
+      << late.renderToString();
+}
+
 TEST(DslLineEnds, LoneCarriageReturnsEndLines) {
   // old Mac text: every line ends with a CR alone
   const std::string text =

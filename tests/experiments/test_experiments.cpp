@@ -576,6 +576,39 @@ TEST(Experiments, AnUpdateTheSamplerCannotMakePreciseEnoughIsLifted) {
   EXPECT_EQ(manifest.at("steps").get<int>(), 30);
 }
 
+// A run stopped by a signal (Ctrl-C, a scheduler's SIGTERM) writes what it
+// did, with a checkpoint and its policies to resume from, and exits 128 +
+// the signal (until 2026-12-25 it died with nothing written, audit O).
+TEST(Experiments, ASignalEndsARunWithItsRecordWritten) {
+  const auto out = outDir("signalled");
+  const std::string world = out + ".world";
+  std::ofstream(world) << "import \"" << kExamples
+                       << "static.world\"\n"
+                          "scenario long { initially mug_gray at dining_table, cocacola at kitchen_table, "
+                          "pringles at coffee_table  steps 100000000 }\n";
+  const std::string log = out + ".log", rc = out + ".rc";
+  // checkpoints every 5 steps say when the loop runs: the signal comes then
+  const std::string script =
+      "'" + kCli + "' --seed 1 --threads 1 --config '" + kExamples + "quick.toml' --set run.checkpoint_every=5 run '" +
+      world + "' --scenario long --out '" + out + "' --no-plots --quiet >'" + log + "' 2>&1 & pid=$!; " +
+      "for i in $(seq 1200); do [ -f '" + out +
+      "/checkpoint.json' ] && break; sleep 0.1; done; kill -INT $pid; wait $pid; echo $? >'" + rc + "'";
+  std::ofstream(out + ".sh") << script << "\n";
+  ASSERT_EQ(shell("bash '" + out + ".sh'"), 0);
+  EXPECT_EQ(readText(rc), "130\n") << readText(log);
+  EXPECT_NE(readText(log).find("stopped by a signal after step"), std::string::npos) << readText(log);
+  std::ifstream in(out + "/manifest.json");
+  ASSERT_TRUE(in.good()) << readText(log);
+  const auto manifest = nlohmann::json::parse(in);
+  EXPECT_TRUE(manifest.at("interrupted").get<bool>());
+  EXPECT_FALSE(manifest.at("failed").get<bool>());
+  EXPECT_GT(manifest.at("steps").get<int>(), 0);
+  EXPECT_LT(manifest.at("steps").get<int>(), 100000000);
+  EXPECT_TRUE(fs::exists(out + "/policies.json"));
+  EXPECT_FALSE(readCsv(out + "/steps.csv").empty());
+  EXPECT_NE(readText(out + "/summary.txt").find("interrupted: resume with --resume"), std::string::npos);
+}
+
 // Under a sensor without false positives, an object moved within an episode
 // is seen at one placement and then at another: no world of the program
 // explains both answers (P(e) = 0). That episode's update is lifted from the
@@ -935,6 +968,11 @@ TEST(Experiments, AResumeOfAnotherScenarioOrErrorFactorIsRefused) {
                   "' --error-factor 0 --no-plots --quiet >'" + log + "' 2>&1"),
             1);
   EXPECT_NE(readText(log).find("E = 1, this run has E = 0"), std::string::npos) << readText(log);
+  // past a world file's own limit for E (1e12) it is a usage error, as there an error
+  EXPECT_EQ(
+      shell(base + "run '" + kExamples + "static.world' --error-factor 1e300 --no-plots --quiet >'" + log + "' 2>&1"),
+      2);
+  EXPECT_NE(readText(log).find("--error-factor: '1e300' is more than 1e+12"), std::string::npos) << readText(log);
   // another seed changes the policies' identities: the refusal names the seed, not the model
   EXPECT_EQ(
       shell("'" + kCli + "' --seed 2 --threads 1 --config '" + kExamples + "quick.toml' --set run.steps=30 run '" +

@@ -71,7 +71,7 @@ pomdp::Model randomModel(uint64_t seed, int S, int A, int O, int fanout) {
   return m;
 }
 
-pomdp::Model irRoom(int places, double accuracy, bool wait) {
+pomdp::Model irRoom(int places, double accuracy, bool wait, double commitReward) {
   const int S = places * places;  // s = a * 3 + b: object A at a, object B at b
   pomdp::Model m;
   m.name = "ir-room";
@@ -106,7 +106,7 @@ pomdp::Model irRoom(int places, double accuracy, bool wait) {
     ob.col(0).setOnes();
     m.observation.push_back(ob.sparseView());
   }
-  const double rc = 1.0, ri = 9.0;
+  const double rc = commitReward, ri = 9.0 * commitReward;
   for (int object = 0; object < 2; ++object) {
     pomdp::InformationRewardFactor f;
     f.name = object == 0 ? "commit_A" : "commit_B";

@@ -17,7 +17,7 @@ pomdp::Model randomModel(uint64_t seed, int states, int actions, int observation
 /// one information-reward factor per object (R_c = 1, R_i = 9, so beta = 0.9).
 /// With `wait`, a last action "wait" is free, changes nothing and observes
 /// "none" for certain (the compiled partitions' doNothing).
-pomdp::Model irRoom(int places = 3, double accuracy = 0.9, bool wait = false);
+pomdp::Model irRoom(int places = 3, double accuracy = 0.9, bool wait = false, double commitReward = 1.0);
 /// Path of a problem in the shared benchmark folder.
 std::string sharedProblem(const std::string& file);
 

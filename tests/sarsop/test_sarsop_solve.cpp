@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <memory>
 
 #include "sarsop_engine.hpp"
@@ -147,6 +148,63 @@ TEST(SarsopPlugin, AFreeWaitingActionDoesNotTrapTheTrials) {
   EXPECT_GT(with.lowerBound, without.lowerBound - 0.5)
       << "with wait " << with.lowerBound << ", without " << without.lowerBound;
   EXPECT_GT(with.lowerBound, 5.0);
+}
+
+namespace {
+
+/// A compiled room of one placement: the object is there or elsewhere
+/// ("none", 2/3); a look (cost 0.1) answers yes with 0.9 where it is, 0.05
+/// where it is not; a move to the same spot (cost 0.1) and a free wait
+/// change nothing; one IR factor commits to "here" or "none".
+pomdp::Model oneSpotRoom(double commitReward) {
+  pomdp::Model m;
+  m.name = "one-spot";
+  m.stateNames = {"here", "none"};
+  m.actionNames = {"move_here", "look", "wait"};
+  m.observationNames = {"no", "yes"};
+  m.discount = 0.95;
+  m.reward = Eigen::MatrixXd(2, 3);
+  m.reward << -0.1, -0.1, 0, -0.1, -0.1, 0;
+  pomdp::SparseMatrix identity(2, 2);
+  identity.setIdentity();
+  Eigen::MatrixXd blind(2, 2), look(2, 2);
+  blind << 1, 0, 1, 0;
+  look << 0.1, 0.9, 0.95, 0.05;
+  for (int a = 0; a < 3; ++a) {
+    m.transition.push_back(identity);
+    m.observation.push_back((a == 1 ? look : blind).sparseView());
+  }
+  pomdp::InformationRewardFactor f;
+  f.name = "commit";
+  f.choiceNames = {"commit_here", "commit_none"};
+  f.rewards = {pomdp::Vector(2), pomdp::Vector(2)};
+  f.rewards[0] << commitReward, -9 * commitReward;
+  f.rewards[1] << -9 * commitReward, commitReward;
+  m.informationRewards.push_back(f);
+  m.initialBelief = pomdp::Vector(2);
+  m.initialBelief << 1.0 / 3, 2.0 / 3;
+  return m;
+}
+
+}  // namespace
+
+TEST(SarsopPlugin, BoundsOfAHundredMillionStayFiniteAndConverge) {
+  // Commit rewards of 1e8 make values of 1e9, whose bounds cross by rounding
+  // (1e-10 relative). Until 2026-12-25 every branch of a belief was then
+  // pruned, its upper bound became -infinity and the solve failed (audit O:
+  // a world's `commit reward 1e8`); and the target gap of 1e-3 lies below
+  // what rounding leaves there, so the solve ran to its time limit.
+  auto solver = loadSarsop();
+  for (double scale : {1.0, 1e8}) {
+    const pomdp::Model room = oneSpotRoom(scale);
+    const SolveResult r = solveFor(*solver, room, 60, 1000000, 1e-3);
+    ASSERT_TRUE(r.upperBound) << r.message;
+    EXPECT_TRUE(std::isfinite(*r.upperBound)) << r.message;
+    EXPECT_EQ(r.status, pomdp::SolveStatus::Converged) << scale << ": " << r.message;
+    EXPECT_LE(r.lowerBound, *r.upperBound + 1e-9 * std::abs(*r.upperBound));
+    EXPECT_LE(*r.upperBound - r.lowerBound, 1e-9 * std::abs(*r.upperBound) + 1e-3);
+    EXPECT_GT(r.lowerBound, 15 * scale) << "it looks and commits";
+  }
 }
 
 TEST(SarsopPlugin, SerialAndParallelGiveTheSameResult) {

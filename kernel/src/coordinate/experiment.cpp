@@ -578,6 +578,7 @@ ExperimentResult runExperiment(const std::string& worldPath, const ExperimentOpt
   bool policiesSaved = withPolicies;
   std::exception_ptr failure;
   std::string failureMessage;
+  if (options.beforeLoop) options.beforeLoop();
   try {
     while (!loop.finished()) {
       loop.macroStep();
@@ -586,7 +587,10 @@ ExperimentResult runExperiment(const std::string& worldPath, const ExperimentOpt
         checkpointed = true;
         nextCheckpoint = (loop.step() / every + 1) * every;
       }
-      if (options.stopAfter > 0 && loop.step() >= options.stopAfter && !loop.finished()) {
+      const bool stopHere = options.stopAfter > 0 && loop.step() >= options.stopAfter;
+      if ((stopHere || (options.stopRequested && options.stopRequested())) && !loop.finished()) {
+        if (!policiesSaved) savePolicies(out + "/policies.json", prepared);  // a resume needs them
+        policiesSaved = true;
         loop.saveCheckpoint(checkpoint);
         checkpointed = interrupted = true;
         break;
@@ -605,6 +609,7 @@ ExperimentResult runExperiment(const std::string& worldPath, const ExperimentOpt
     }
   }
   result.trace = loop.trace();
+  result.interrupted = interrupted;
   const auto names = partitionNames(prepared);
   result.summary = summarize(prepared.world, names.size(), result.trace);
   writeStepCsv(out + "/steps.csv", prepared.world, names, result.trace);

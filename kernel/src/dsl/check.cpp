@@ -290,7 +290,14 @@ class Checker {
     std::vector<std::vector<size_t>> byRoom(w_.rooms.size());
     for (size_t i = 0; i < w_.placements.size(); ++i)
       if (w_.placements[i].room >= 0) byRoom[static_cast<size_t>(w_.placements[i].room)].push_back(i);
-    for (const auto& members : byRoom) {
+    // a coordinate refused as out of range (|x| > 1e6 m, inf) has its own error
+    auto placed = [&](size_t i) {
+      const auto& at = w_.placements[i].position;
+      return std::fabs(at.x) <= 1e6 && std::fabs(at.y) <= 1e6;
+    };
+    for (auto& members : byRoom) {
+      members.erase(std::remove_if(members.begin(), members.end(), [&](size_t i) { return !placed(i); }),
+                    members.end());
       if (members.size() < 2 || members.size() > 50) continue;
       for (size_t i : members) {
         const auto& p = w_.placements[i];
@@ -474,20 +481,22 @@ class Checker {
         w_.sensor.location = s.loc;
       }
     auto s = merge(blocks, {"detection", "falloff", "reference volume", "false positive", "range"}, "sensor");
+    // false when the key is given and refused
     auto get = [&](const char* key, Dim dim, double& out, bool positive) {
       auto it = s.find(key);
-      if (it == s.end()) return;
+      if (it == s.end()) return true;
       double v = 0;
-      if (!value(it->second->value, dim, v, std::string("the sensor's ") + key)) return;
+      if (!value(it->second->value, dim, v, std::string("the sensor's ") + key)) return false;
       if (v < 0 || (positive && v == 0)) {
         error(it->second->value.loc, std::string("the sensor's ") + key + " must be " + (positive ? "positive" : "non-negative"));
-        return;
+        return false;
       }
       out = v;
+      return true;
     };
     get("detection", Dim::Probability, w_.sensor.maxDetection, false);
     get("falloff", Dim::PerMetre, w_.sensor.distanceDecay, false);
-    get("reference volume", Dim::Volume, w_.sensor.referenceVolume, true);
+    const bool referenceVolumeTaken = get("reference volume", Dim::Volume, w_.sensor.referenceVolume, true);
     get("false positive", Dim::Probability, w_.sensor.falsePositive, false);
     get("range", Dim::Length, w_.sensor.range, false);
     if (w_.sensor.falsePositive >= w_.sensor.maxDetection && s.count("false positive"))
@@ -500,7 +509,9 @@ class Checker {
     std::vector<std::string> faint;
     SourceLocation firstFaint;
     double smallest = HUGE_VAL;
+    // (not after a refused reference volume: the default would stand in for it)
     for (const auto& o : w_.objects) {
+      if (!referenceVolumeTaken) break;
       const double factor = 1 - std::exp(-o.volumeLitres / w_.sensor.referenceVolume);
       if (factor >= 0.5) continue;
       if (faint.empty()) firstFaint = o.location;
@@ -1065,7 +1076,7 @@ class Checker {
                                          " is at " + lastLoc.str() + ")");
             continue;
           }
-          if (step >= s.steps) {
+          if (step > s.steps) {  // "from step N on": the last step may be N
             error(m.step.loc, "step " + std::to_string(step) + " is after the end of the run (" + std::to_string(s.steps) + " steps)",
                   set.count("steps") ? "" : "the run length defaults to 200 steps; give 'steps N'");
             continue;

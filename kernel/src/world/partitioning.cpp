@@ -50,9 +50,13 @@ std::vector<ParamSpec> clusterParameters() {
 std::optional<ParameterProblem> checkClusterOptions(const WorldModel& world, const ClusterOptions& options) {
   const long long single = partitionStateCount(1, static_cast<int>(world.objects.size()));
   if (options.maxStates > 0 && single > options.maxStates)
-    return ParameterProblem{"max_states", "max_states = " + std::to_string(options.maxStates) +
-                                              " is below the states of a single placement (" + std::to_string(single) +
-                                              " with " + std::to_string(world.objects.size()) + " objects)"};
+    return ParameterProblem{
+        "max_states", "max_states = " + std::to_string(options.maxStates) +
+                          " is below the states of a single placement (" +
+                          // the count saturates at the largest long long: past it, say so
+                          (single == LLONG_MAX ? "2 x 2^" + std::to_string(world.objects.size()) + ", more than 9.2e18,"
+                                               : std::to_string(single)) +
+                          " with " + std::to_string(world.objects.size()) + " objects)"};
   return std::nullopt;
 }
 

@@ -1,6 +1,8 @@
 // `semap check FILE`: parse and check a world file (and its imports); print a
 // one-line summary on success, every diagnostic on stderr otherwise.
 
+#include <fmt/format.h>
+
 #include <iostream>
 #include <sstream>
 
@@ -52,13 +54,14 @@ std::string summary(const world::WorldModel& w) {
     o << count(static_cast<size_t>(n), "explicit partition");
   else o << "partitions by " << w.partitioner << (n >= 0 ? " (" + std::to_string(n) + ")" : std::string());
   if (w.objective.kind == world::Objective::Kind::InformationGain)
-    o << ", objective information gain (beta " << w.objective.beta << ")";
+    o << ", objective information gain (beta " << fmt::format("{}", w.objective.beta)
+      << ")";  // as written: 0.9999999999 is not 1
   else
     o << ", objective task carry " << w.objects[w.objective.carried].name << " " << w.objective.relation << " "
       << w.objects[w.objective.target].name;
   if (w.scenario)
     o << ", scenario '" << w.scenario->name << "' (" << count(static_cast<size_t>(w.scenario->steps), "step") << ", "
-      << count(w.scenario->moves.size(), "move") << ", E " << w.scenario->sensorErrorFactor << ")";
+      << count(w.scenario->moves.size(), "move") << ", E " << fmt::format("{}", w.scenario->sensorErrorFactor) << ")";
   if (w.scenarios.size() > 1) o << " of " << w.scenarios.size();
   o << ", " << count(w.files.size(), "file");
   return o.str();

@@ -78,6 +78,24 @@ uint64_t chooseSeed(const GlobalOptions& global, const RunOptions& run, std::str
   return global.seed;
 }
 
+/// The signal that asked `semap run` or `semap online` to stop (SIGINT, SIGTERM), or 0.
+volatile std::sig_atomic_t stopSignal = 0;
+
+extern "C" void onStopSignal(int signal) { stopSignal = signal; }
+
+/// From the loop's start on (`online`: the hello line), SIGINT and SIGTERM end
+/// the run gracefully: `run` stops after the macro step under way, `online`'s
+/// wait for an answer stops, and the record is written. The handler is
+/// one-shot (SA_RESETHAND): a second signal ends semap at once.
+void stopGracefullyOnSignals() {
+  struct sigaction action {};
+  action.sa_handler = onStopSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;  // no SA_RESTART: a blocked read returns EINTR
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
 }  // namespace
 
 void registerRunCommands(CLI::App& app, GlobalOptions& options) {
@@ -91,8 +109,9 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
   cmd->add_option("--scenario", run->scenario, "scenario to run (default: the file's first)");
   cmd->add_option("--error-factor", run->errorFactor,
                   "true sensor error rates = E x the modelled ones (miss and false-positive rates; 0: the camera "
-                  "sees every object in range and nothing else; default: the scenario's)")
-      ->check(finiteNonNegative());
+                  "sees every object in range and nothing else; default: the scenario's; at most 1e12, as in a "
+                  "world file)")
+      ->check(finiteNonNegative(1e12));
   cmd->add_option("--budget", run->budget, "steps a partition's policy keeps control (overrides run.max_partition_steps)")
       ->check(finitePositive());
   cmd->add_option("--update", run->update, "global belief update: program (inference with evidence) or lift (Eq. 13)")
@@ -154,29 +173,22 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
       const int seeds = sweepSeeds;
       coordinate::runSweep(run->world, o, parseList(run->sweep), seeds);
     } else {
-      coordinate::runExperiment(run->world, o);
+      o.beforeLoop = [] {
+        stopSignal = 0;
+        stopGracefullyOnSignals();
+      };
+      o.stopRequested = [] { return stopSignal != 0; };
+      const auto result = coordinate::runExperiment(run->world, o);
+      if (result.interrupted && stopSignal != 0) {
+        std::cerr << "semap run: stopped by a signal after step " << result.summary.steps << "; resume with --resume "
+                  << result.outDir << "/checkpoint.json\n";
+        options.exitStatus = 128 + static_cast<int>(stopSignal);
+      }
     }
   });
 }
 
 namespace {
-
-/// The signal that asked `semap online` to stop (SIGINT, SIGTERM), or 0.
-volatile std::sig_atomic_t stopSignal = 0;
-
-extern "C" void onStopSignal(int signal) { stopSignal = signal; }
-
-/// From the hello line on, SIGINT and SIGTERM end the run gracefully: the
-/// wait for an answer stops, the done line and the record are written. The
-/// handler is one-shot (SA_RESETHAND): a second signal ends semap at once.
-void stopGracefullyOnSignals() {
-  struct sigaction action {};
-  action.sa_handler = onStopSignal;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;  // no SA_RESTART: a blocked read returns EINTR
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-}
 
 /// Seconds > 0, or inf (none); anything else is a usage error (exit 2), as other flags' values are.
 double parseAnswerTimeout(const std::string& text) {

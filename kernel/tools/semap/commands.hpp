@@ -39,16 +39,17 @@ inline CLI::Validator finitePositive() {
       "NUMBER > 0");
 }
 
-/// A finite number >= 0.
-inline CLI::Validator finiteNonNegative() {
+/// A finite number >= 0 (and <= `most`, where given).
+inline CLI::Validator finiteNonNegative(double most = HUGE_VAL) {
   return CLI::Validator(
-      [](std::string& text) {
+      [most](std::string& text) {
         double v = 0;
         if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v) || !(v >= 0))
           return "'" + text + "' is not a finite number >= 0";
+        if (v > most) return "'" + text + "' is more than " + CLI::detail::to_string(most);
         return std::string();
       },
-      "NUMBER >= 0");
+      std::isfinite(most) ? "NUMBER in [0, " + CLI::detail::to_string(most) + "]" : std::string("NUMBER >= 0"));
 }
 
 /// A file to read, named on the command line: one that does not exist, is a

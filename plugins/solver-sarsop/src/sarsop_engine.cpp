@@ -10,6 +10,8 @@
 namespace semap::sarsop {
 
 namespace {
+// Relative gap at the root under which the bounds are equal up to rounding.
+constexpr double kRoundingGap = 1e-9;
 // Work (roughly, multiply-adds) below which a parallel loop costs more than it saves.
 constexpr size_t kParallelWork = 20000;
 // Fewest new vectors that justify a prune (its cost is a pass over the tree).
@@ -218,10 +220,20 @@ void SarsopEngine::backup(int node) {
     }
     if (!br.pruned) qUpperMax = std::max(qUpperMax, br.qUpper);
   }
-  // sub-optimal action branches: their upper bound is below another's lower bound
+  if (bestLower >= 0 && tree_.branch(node, bestLower).pruned) {
+    // pruned earlier, when another branch's lower bound was higher than this
+    // one's upper bound; by rounding that one's has since crossed below it
+    tree_.branch(node, bestLower).pruned = false;
+    qUpperMax = std::max(qUpperMax, tree_.branch(node, bestLower).qUpper);
+  }
+  // sub-optimal action branches: their upper bound is below another's lower
+  // bound. Never the branch of the best lower bound itself: where rounding
+  // puts its upper bound under its own lower one (values of 1e9, from commit
+  // rewards of 1e8, cross by 1e-10 relative), pruning it too left no branch
+  // and an upper bound of -infinity (audit O)
   for (int a = 0; a < A; ++a) {
     ActionBranch& br = tree_.branch(node, a);
-    if (!br.pruned && br.qUpper < qLowerMax - 1e-12 * std::max(1.0, std::abs(qLowerMax))) {
+    if (a != bestLower && !br.pruned && br.qUpper < qLowerMax - 1e-12 * std::max(1.0, std::abs(qLowerMax))) {
       br.pruned = true;
       ++stats_.prunedBranches;
     }
@@ -272,6 +284,9 @@ void SarsopEngine::backup(int node) {
     bins_.update(m, m.lower.value);
   }
 
+  // an upper bound under the lower one is rounding: the lower bound is one
+  // too, so the upper bound never goes below it
+  qUpperMax = std::max(qUpperMax, tree_.node(node).lower.value);
   const double currentUpper = refreshUpper(node);
   if (qUpperMax < currentUpper - 1e-12 * std::max(1.0, std::abs(currentUpper))) {
     BeliefNode& m = tree_.node(node);
@@ -307,8 +322,11 @@ SolveResult SarsopEngine::solve(const pomdp::Vector& initialBelief, const pomdp:
   report(true);
 
   for (;;) {
-    const double gap = refreshUpper(root_) - refreshLower(root_);
-    if (gap <= termination.precision) {
+    const double upperAtRoot = refreshUpper(root_), lowerAtRoot = refreshLower(root_);
+    // the target gap, or the gap rounding leaves on values past 1e6 (a
+    // commit reward of 1e8 makes them 1e9, whose bounds stay 0.1-1 apart)
+    const double roundingGap = kRoundingGap * std::max(std::abs(upperAtRoot), std::abs(lowerAtRoot));
+    if (upperAtRoot - lowerAtRoot <= std::max(termination.precision, roundingGap)) {
       result.status = pomdp::SolveStatus::Converged;
       break;
     }

@@ -44,6 +44,14 @@ struct ExperimentOptions {
   /// A run in the simulated house needs a scenario (the true house); a run
   /// against a real robot (`semap online`) does not.
   bool requireScenario = true;
+  /// runExperiment: called once, after the solves, as the loop starts (the
+  /// CLI installs its SIGINT/SIGTERM handler there: a signal during the
+  /// solves still ends semap at once, with nothing of the run to keep).
+  std::function<void()> beforeLoop;
+  /// runExperiment: asked after every macro step; true ends the run there as
+  /// stopAfter does (traces, summary, manifest `interrupted`, a checkpoint
+  /// and the policies to resume from), so a Ctrl-C loses nothing.
+  std::function<bool()> stopRequested;
 };
 
 /// How one partition's policy was obtained.
@@ -145,6 +153,7 @@ struct ExperimentResult {
   Trace trace;
   TraceSummary summary;
   bool plotted = false;
+  bool interrupted = false;  ///< stopped before its end (stopAfter, stopRequested), with a checkpoint
 };
 
 /// One coordinated run of `prepared` (its scenario, E overridden when given),
