@@ -453,6 +453,20 @@ TEST(DslLanguage, NoWarningReasonsFromARefusedValue) {
   EXPECT_EQ(far.renderToString().find("from the nearest other placement"), std::string::npos) << far.renderToString();
 }
 
+// A run whose trace cannot fit in memory is warned of at its steps.
+TEST(DslLanguage, ARunTooLongToKeepInMemoryIsWarnedOf) {
+  const std::string house =
+      "room a { placement p1 at (0,0) placement p2 at (1,0) }\nobject x volume 1 l\n"
+      "scenario s { initially x at p1  steps ";
+  DiagnosticSink huge;
+  parseOk(house + "1000000000 }\n", &huge);
+  EXPECT_NE(huge.renderToString().find("a run of 1000000000 steps keeps every step in memory"), std::string::npos)
+      << huge.renderToString();
+  DiagnosticSink usual;
+  parseOk(house + "2000 }\n", &usual);
+  EXPECT_TRUE(usual.diagnostics().empty()) << usual.renderToString();
+}
+
 // "at step N": from step N on, so the run's last step is a step a move may
 // be at (its row shows the moved truth); the step after it is not.
 TEST(DslLanguage, AMoveMayBeAtTheLastStep) {

@@ -1016,6 +1016,16 @@ class Checker {
               error(set["steps"]->value.loc,
                     "a run of more than " + std::to_string(kMaxSteps) + " steps is not supported");
             else s.steps = static_cast<int>(v);
+            if (v >= 1e7 && v <= kMaxSteps) {
+              // the trace (every step's belief of every object) is kept until the run ends
+              double perStep = 400;  // measured: about 0.6 KB a step with 2 objects of 3 placements
+              for (const auto& o : w_.objects) perStep += 64 + 8.0 * static_cast<double>(o.placements.size());
+              sink_.warning(set["steps"]->value.loc,
+                            "a run of " + std::to_string(static_cast<long long>(v)) + " steps keeps every step in memory until it ends: about " +
+                                fmtNumber(std::round(v * perStep / 1e8) / 10) + " GB here",
+                            "give fewer steps, or split the run into runs of their own (a resumed run keeps "
+                            "the whole trace too)");
+            }
           }
         }
         if (set.count("seed")) {
