@@ -73,6 +73,7 @@ namespace {
 constexpr double kSameBelief = 1e-9;  // L1 distance under which two beliefs are one
 constexpr size_t kChunk = 256;        // beliefs per parallel backup call (interrupt granularity)
 constexpr int kMaxFailedExpansions = 8;  // fruitless expansions in a row before B is final
+constexpr double kRoundingTolerance = 1e-13;  // relative change that is rounding, not progress
 
 ParamSet effectiveParams(const std::vector<ParamSpec>& specs, const ParamSet& set) {
   ParamSet p(specs);
@@ -232,11 +233,17 @@ SolveResult PbviSolver::solve(const pomdp::Model& model, const pomdp::Vector& in
           nextValues.insert(nextValues.end(), grownValues.begin(), grownValues.end());
         }
       }
-      double change = 0;
-      for (size_t i = 0; i < values.size(); ++i) change = std::max(change, std::abs(nextValues[i] - values[i]));
+      double change = 0, largest = 0;
+      for (size_t i = 0; i < values.size(); ++i) {
+        change = std::max(change, std::abs(nextValues[i] - values[i]));
+        largest = std::max(largest, std::abs(nextValues[i]));
+      }
       values.swap(nextValues);
       report();
-      if (change < termination.precision) {
+      // the precision, or what rounding leaves on these values (a few hundred
+      // ulps); <=, so that a precision of 0 is met by an exact fixed point
+      // (until 2026-12-25 `change < 0` never held, audit P)
+      if (change <= std::max(termination.precision, kRoundingTolerance * largest)) {
         convergedOnB = true;
         break;
       }

@@ -67,6 +67,7 @@ std::vector<ParamSpec> PerseusSolver::parameters() const {
 namespace {
 
 constexpr size_t kSweepChunk = 256;  // beliefs per parallel call of a full sweep (interrupt granularity)
+constexpr double kRoundingTolerance = 1e-13;  // relative change that is rounding, not progress
 
 ParamSet effectiveParams(const std::vector<ParamSpec>& specs, const ParamSet& set) {
   ParamSet p(specs);
@@ -263,7 +264,13 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
         continue;  // not converged while B grows
       }
     }
-    if (improvement >= stagePrecision) continue;
+    // the stage precision, or what rounding leaves on these values (a few
+    // hundred ulps): at 1e13 a backup moves a value by more than 1e-3 from
+    // rounding alone, and no stage ever converged (audit P)
+    double largest = 0;
+    for (double v : values) largest = std::max(largest, std::abs(v));
+    const double tolerance = std::max(stagePrecision, kRoundingTolerance * largest);
+    if (improvement > tolerance) continue;
     // A stage that improves little may only mean its random backups missed
     // the beliefs where value has yet to propagate (a stage can end after one
     // backup). Converged only if the Bellman residual on all of B is small;
@@ -283,7 +290,7 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
     size_t joined = 0;
     for (size_t i = 0; i < std::min(done, n); ++i) {
       residual = std::max(residual, sweepValue[i] - values[i]);
-      if (sweepValue[i] > values[i] + stagePrecision) {
+      if (sweepValue[i] > values[i] + tolerance) {
         V.push_back(std::move(sweep[i]));
         ++joined;
       }
@@ -297,7 +304,7 @@ SolveResult PerseusSolver::solve(const pomdp::Model& model, const pomdp::Vector&
       result.status = watch.reason(stage).value_or(pomdp::SolveStatus::TimeLimit);
       break;
     }
-    if (residual < stagePrecision) {
+    if (residual <= tolerance) {  // <=: a precision of 0 is met by an exact fixed point
       result.status = pomdp::SolveStatus::Converged;
       break;
     }

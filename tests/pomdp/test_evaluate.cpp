@@ -119,6 +119,11 @@ TEST(Evaluate, TheDefaultHorizonIsCappedNotWrapped) {
   m.discount = 0.95;
   EXPECT_LT(defaultHorizon(m), kMaxDefaultHorizon);
   EXPECT_LT(discountedTail(m, defaultHorizon(m)), 0.01);
+  // rewards a trillion times smaller are scored over as many steps, not 1 (audit P)
+  Model tiny = m;
+  tiny.reward *= 1e-12;
+  EXPECT_GT(defaultHorizon(tiny), 100);
+  EXPECT_LT(discountedTail(tiny, defaultHorizon(tiny)), 1e-4 * 100e-12 / (1 - 0.95));
 }
 
 TEST(Evaluate, SerialAndParallelGiveTheSameResult) {

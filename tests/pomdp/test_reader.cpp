@@ -209,6 +209,25 @@ R: go : r
   EXPECT_NEAR(m.reward(1, 0), 0.3 + 3.6, 1e-12);
 }
 
+// The value range is checked on R(s,a) as reduced: a huge entry that a later
+// one overwrites, or that sits on an outcome of probability 0, is no
+// reason to refuse the model (it was, audit P); one that counts still is.
+TEST(PomdpReader, OnlyTheRewardsThatCountAreCheckedForRange) {
+  const std::string head =
+      "discount: 0.95\nstates: a b\nactions: go\nobservations: x y\nT: go identity\n"
+      "O: go : * : x 1\n";
+  Model over = parsePomdp(head + "R: go : * : * : * 1e300\nR: go : * : * : * 1\n", "over");
+  EXPECT_DOUBLE_EQ(over.reward(0, 0), 1.0);
+  Model impossible = parsePomdp(head + "R: go : * : * : * 10\nR: go : a : * : y 1e300\n", "impossible");
+  EXPECT_DOUBLE_EQ(impossible.reward(0, 0), 10.0) << "y never happens";
+  try {
+    parsePomdp(head + "R: go : a : * : x 1e300\n", "counts");
+    FAIL() << "a reward of 1e300 that counts was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("counts:7:19: error: rewards up to 1e+300"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PomdpReader, RowsSlightlyOffAreRenormalised) {
   Model m = parsePomdp(R"(discount: 0.95
 states: 2

@@ -188,23 +188,91 @@ pomdp::Model oneSpotRoom(double commitReward) {
 
 }  // namespace
 
-TEST(SarsopPlugin, BoundsOfAHundredMillionStayFiniteAndConverge) {
+TEST(SarsopPlugin, BoundsOfAHundredMillionStayFiniteAndOrdered) {
   // Commit rewards of 1e8 make values of 1e9, whose bounds cross by rounding
   // (1e-10 relative). Until 2026-12-25 every branch of a belief was then
   // pruned, its upper bound became -infinity and the solve failed (audit O:
-  // a world's `commit reward 1e8`); and the target gap of 1e-3 lies below
-  // what rounding leaves there, so the solve ran to its time limit.
+  // a world's `commit reward 1e8`). The 1e-3 target gap lies below what the
+  // updates' relative thresholds (1e-12) leave at 1e9, so that solve stops at
+  // its trial limit, with bounds 1e-10 apart; at scale 1 it converges.
   auto solver = loadSarsop();
   for (double scale : {1.0, 1e8}) {
     const pomdp::Model room = oneSpotRoom(scale);
-    const SolveResult r = solveFor(*solver, room, 60, 1000000, 1e-3);
+    const SolveResult r = solveFor(*solver, room, 60, 20000, 1e-3);
     ASSERT_TRUE(r.upperBound) << r.message;
     EXPECT_TRUE(std::isfinite(*r.upperBound)) << r.message;
-    EXPECT_EQ(r.status, pomdp::SolveStatus::Converged) << scale << ": " << r.message;
-    EXPECT_LE(r.lowerBound, *r.upperBound + 1e-9 * std::abs(*r.upperBound));
-    EXPECT_LE(*r.upperBound - r.lowerBound, 1e-9 * std::abs(*r.upperBound) + 1e-3);
+    EXPECT_TRUE(std::isfinite(r.lowerBound)) << r.message;
+    if (scale == 1.0) {
+      EXPECT_EQ(r.status, pomdp::SolveStatus::Converged) << r.message;
+    }
+    EXPECT_LE(r.lowerBound, *r.upperBound);
+    EXPECT_LE(*r.upperBound - r.lowerBound, 1e-9 * std::abs(*r.upperBound) + 1e-3) << scale;
     EXPECT_GT(r.lowerBound, 15 * scale) << "it looks and commits";
   }
+}
+
+TEST(SarsopPlugin, ABeliefThatDriftsSlowlyIsNotAWaitForever) {
+  // One action; s0 drifts to s1 with 1e-9 a step, s1 back with 1e-10; reward
+  // -1 in s0, 1 in s1; discount 0.9999. Each belief is within 1e-9 of the
+  // last, so with the tree's default quantum a successor shared its
+  // parent's node, the branch counted as "repeat forever" and V(b0) came
+  // out as 0 for both bounds (audit P). The quantum now keeps the error of
+  // sharing under the target gap: V* = 0.0899902 (closed form), bracketed.
+  pomdp::Model m;
+  m.name = "drift";
+  m.stateNames = {"s0", "s1"};
+  m.actionNames = {"wait"};
+  m.observationNames = {"o"};
+  m.discount = 0.9999;
+  m.reward = Eigen::MatrixXd(2, 1);
+  m.reward << -1, 1;
+  Eigen::MatrixXd t(2, 2), o(2, 1);
+  t << 1 - 1e-9, 1e-9, 1e-10, 1 - 1e-10;
+  o << 1, 1;
+  m.transition.push_back(t.sparseView());
+  m.observation.push_back(o.sparseView());
+  m.initialBelief = pomdp::Vector::Constant(2, 0.5);
+  // V* from the stationary split x* = 1/11 of s0 and the decay of the rest
+  const double g = m.discount, x = 1.0 / 11, lambda = 1 - 1.1e-9;
+  const double exact = (1 - 2 * x) / (1 - g) + 2 * (x - 0.5) / (1 - g * lambda);
+  ASSERT_NEAR(exact, 0.0899902, 1e-6);
+  auto solver = loadSarsop();
+  const SolveResult r = solveFor(*solver, m, 20, 20000, 1e-3);
+  ASSERT_TRUE(r.upperBound) << r.message;
+  EXPECT_GE(*r.upperBound, exact - 1e-9) << r.message;
+  EXPECT_LE(r.lowerBound, exact + 1e-9) << r.message;
+  EXPECT_LE(r.lowerBound, *r.upperBound) << r.message;
+}
+
+TEST(SarsopPlugin, ABigOffsetIsNoReasonToStop) {
+  // Tiger with 1e10 added to every reward: values of 2e11. A relative
+  // floor of 1e-9 declared the 107 gap of the first bounds converged after
+  // no trial (audit P); what stops it now is rounding's own level.
+  pomdp::Model m = pomdp::readPomdpFile(testmodels::sharedProblem("tiger.95.POMDP"));
+  m.reward.array() += 1e10;
+  auto solver = loadSarsop();
+  const SolveResult r = solveFor(*solver, m, 60, 300, 1e-3);
+  ASSERT_TRUE(r.upperBound) << r.message;
+  const double optimum = 1e10 / (1 - m.discount) + 19.3713684;
+  EXPECT_GE(*r.upperBound, optimum - 1e-3);
+  EXPECT_LE(r.lowerBound, optimum + 1e-3);
+  EXPECT_GT(r.iterations, 0) << r.message;
+  EXPECT_LT(*r.upperBound - r.lowerBound, 50) << "the trials close most of the 107";
+  if (r.status == pomdp::SolveStatus::Converged) {
+    EXPECT_LE(*r.upperBound - r.lowerBound, 1e-3 + 1e-14 * optimum);
+  }
+}
+
+TEST(SarsopPlugin, AKappaOfOneIsRefused) {
+  // kappa = 1 aims each trial at the upper bound itself: every trial stopped
+  // at the root's first child and the bounds never moved (audit P)
+  auto solver = loadSarsop();
+  for (const auto& spec : solver->parameters())
+    if (spec.name == "kappa") {
+      ParamValue one = 1.0, most = 0.99;
+      EXPECT_TRUE(checkParam(spec, one).has_value());
+      EXPECT_FALSE(checkParam(spec, most).has_value());
+    }
 }
 
 TEST(SarsopPlugin, SerialAndParallelGiveTheSameResult) {

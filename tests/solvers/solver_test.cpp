@@ -314,6 +314,60 @@ TEST_P(SolverSetUp, ALimitReachedWhileTheTablesAreBuiltGivesTheWorstRewardVector
   EXPECT_EQ(rc.lowerBound, 0.0);
 }
 
+// The solvers' stopping tests are relative to the values' scale where they
+// must be (audit P): tiger scaled by 1e-12 is solved as tiger is, at a
+// precision scaled alike (SARSOP's trials stopped at depth 1: it ran for
+// ever); scaled by 1e12, PBVI and Perseus converge at the absolute 1e-3
+// that rounding (an ulp of 2e13 is 0.004) already passes (Perseus never
+// converged); a precision of 0 is met by an exact fixed point (it never was).
+class SolverScale : public ::testing::TestWithParam<std::string> {};
+
+pomdp::Model scaledTiger(double scale) {
+  pomdp::Model m = tigerModel();
+  m.reward *= scale;
+  return m;
+}
+
+SolveResult solveTo(Solver& solver, const pomdp::Model& m, double precision) {
+  pomdp::Termination t;
+  t.timeLimitSeconds = 60;
+  t.precision = precision;
+  t.maxIterations = 2000000;
+  return solver.solve(m, m.initialBelief, t, 42);
+}
+
+TEST_P(SolverScale, TinyRewardsAreSolvedAsTheirScaleIs) {
+  auto solver = loadSolverPlugin(GetParam());
+  configure(*solver);
+  const SolveResult r = solveTo(*solver, scaledTiger(1e-12), 1e-16);
+  EXPECT_EQ(r.status, pomdp::SolveStatus::Converged) << r.message;
+  EXPECT_NEAR(r.lowerBound, 19.37137e-12, 0.005 * 19.37137e-12) << r.message;
+  if (r.upperBound) {
+    EXPECT_GE(*r.upperBound, 19.3713684e-12 * (1 - 1e-9));
+  }
+}
+
+TEST_P(SolverPlugin, HugeRewardsConvergeAtWhatRoundingLeaves) {
+  auto solver = loadSolverPlugin(GetParam());
+  configure(*solver);
+  const SolveResult r = solveTo(*solver, scaledTiger(1e12), 1e-3);
+  EXPECT_EQ(r.status, pomdp::SolveStatus::Converged) << r.message;
+  EXPECT_NEAR(r.lowerBound, 19.37137e12, 0.005 * 19.37137e12) << r.message;
+}
+
+TEST_P(SolverPlugin, APrecisionOfZeroIsMetByAnExactFixedPoint) {
+  auto solver = loadSolverPlugin(GetParam());
+  configure(*solver);
+  pomdp::Model m = tigerModel();
+  m.discount = 0;  // one step: the best reward at b0, exactly
+  const SolveResult r = solveTo(*solver, m, 0);
+  EXPECT_EQ(r.status, pomdp::SolveStatus::Converged) << r.message;
+  EXPECT_DOUBLE_EQ(r.lowerBound, -1.0) << "listening is the best single step at (0.5, 0.5)";
+}
+
+INSTANTIATE_TEST_SUITE_P(All, SolverScale, ::testing::Values("pbvi", "perseus", "sarsop"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
 INSTANTIATE_TEST_SUITE_P(All, SolverSetUp, ::testing::Values("pbvi", "perseus", "sarsop"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 

@@ -144,7 +144,13 @@ std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const Spa
   std::unordered_multimap<uint64_t, size_t> seen;
   size_t support = 0;
   bool full = false;
+  // steps in a row that find no new belief, after which the reachable set
+  // counts as found: a model of 4 reachable beliefs asked for 10^7 spent
+  // 5 * 10^8 steps looking (audit P)
+  constexpr size_t kFruitlessSteps = 10000;
+  size_t fruitless = 0;
   auto keep = [&](const SparseBelief& b) {
+    ++fruitless;
     const uint64_t h = hashBelief(b);
     auto range = seen.equal_range(h);
     for (auto it = range.first; it != range.second; ++it)
@@ -156,6 +162,7 @@ std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const Spa
     seen.emplace(h, beliefs.size());
     beliefs.push_back(b);
     support += b.size();
+    fruitless = 0;
   };
   keep(b0);
   std::uniform_int_distribution<int> actionDist(0, context.numActions() - 1);
@@ -163,7 +170,7 @@ std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const Spa
   SparseBelief b = b0, next;
   int state = sampleState(b0, rng);
   int step = 0;
-  for (size_t n = 0; !full && beliefs.size() < count && n < maxSteps; ++n) {
+  for (size_t n = 0; !full && beliefs.size() < count && n < maxSteps && fruitless < kFruitlessSteps; ++n) {
     if ((n & 63) == 0 && stop && stop()) break;
     if (step >= depth) {
       b = b0;

@@ -741,8 +741,6 @@ class Parser {
                    std::to_string(extraErrors_ - sink_.errorCount()) + " more distribution errors not shown");
       sink_.throwIfErrors();
     }
-    // a reward whose values the solvers cannot add (1e308): refused at the number itself
-    if (auto problem = valueRangeProblem(largestReward_, model_.discount)) fail(largestRewardAt_, *problem);
     // R(s,a) = sum_{s'} T(s,a,s') sum_o O(s',a,o) R(s,a,s',o)
     model_.reward = Eigen::MatrixXd::Zero(S, A);
     for (int a = 0; a < A; ++a) {
@@ -765,6 +763,13 @@ class Parser {
         model_.reward(s, a) = r;
       }
     }
+    // rewards whose values the solvers cannot add (1e308): refused at the
+    // largest number written. What counts is R(s,a) as reduced: an entry a
+    // later one overwrites, or one on an outcome of probability 0, does not
+    // (until 2026-12-25 every entry was checked as written, audit P)
+    const double largestReduced = model_.reward.size() > 0 ? model_.reward.cwiseAbs().maxCoeff() : 0.0;
+    if (auto problem = valueRangeProblem(std::isfinite(largestReduced) ? largestReduced : HUGE_VAL, model_.discount))
+      fail(largestRewardAt_, *problem);
     if (cost_) model_.reward = -model_.reward;
     std::vector<RewardCell>().swap(reward_);
   }

@@ -28,8 +28,12 @@ double largestAbsoluteReward(const Model& model) {
 int defaultHorizon(const Model& model, double epsilon) {
   const double g = model.discount;
   if (g <= 0) return 1;
-  const double maxAbs = std::max(largestAbsoluteReward(model), 1e-12);
-  const double h = std::log(epsilon * (1 - g) / maxAbs) / std::log(g);
+  const double maxAbs = largestAbsoluteReward(model);
+  if (!(maxAbs > 0)) return 1;  // no reward anywhere: every horizon scores 0
+  // at most epsilon, and at most 1e-4 of the largest value: rewards of 1e-10
+  // are scored over as many steps as rewards of 1 (they got 1 step, audit P)
+  const double tail = std::min(epsilon, 1e-4 * maxAbs / (1 - g));
+  const double h = std::log(tail * (1 - g) / maxAbs) / std::log(g);
   // clamped as a double: past INT_MAX the cast was undefined (it gave 1)
   return static_cast<int>(std::clamp(std::ceil(h), 1.0, static_cast<double>(kMaxDefaultHorizon)));
 }

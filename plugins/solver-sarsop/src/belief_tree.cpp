@@ -7,22 +7,18 @@
 
 namespace semap::sarsop {
 
-namespace {
-constexpr double kQuantum = 1e-9;
-
-bool sameBelief(const SparseBelief& a, const SparseBelief& b) {
+bool BeliefTree::sameBelief(const SparseBelief& a, const SparseBelief& b) const {
   if (a.index != b.index) return false;
   for (size_t k = 0; k < a.mass.size(); ++k)
-    if (std::abs(a.mass[k] - b.mass[k]) > 2 * kQuantum) return false;
+    if (std::abs(a.mass[k] - b.mass[k]) > 2 * quantum_) return false;
   return true;
 }
-}  // namespace
 
-uint64_t BeliefTree::hashOf(const SparseBelief& b) {
+uint64_t BeliefTree::hashOf(const SparseBelief& b) const {
   uint64_t h = 0x9e3779b97f4a7c15ULL;
   for (size_t k = 0; k < b.index.size(); ++k) {
     h = splitmix64(h ^ static_cast<uint64_t>(b.index[k]));
-    h = splitmix64(h ^ static_cast<uint64_t>(std::llround(b.mass[k] / kQuantum)));
+    h = splitmix64(h ^ static_cast<uint64_t>(std::llround(b.mass[k] / quantum_)));
   }
   return h;
 }

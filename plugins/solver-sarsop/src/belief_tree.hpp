@@ -50,7 +50,11 @@ struct BeliefNode {
 /// pointers, so the arrays can grow).
 class BeliefTree {
  public:
-  explicit BeliefTree(int numActions) : numActions_(numActions) {}
+  /// Beliefs whose masses differ by at most 2 `quantum` each are one node
+  /// (kDefaultQuantum unless the engine asks for less; see SarsopEngine).
+  static constexpr double kDefaultQuantum = 1e-9;
+  explicit BeliefTree(int numActions, double quantum = kDefaultQuantum) : numActions_(numActions), quantum_(quantum) {}
+  double quantum() const { return quantum_; }
 
   int numActions() const { return numActions_; }
   size_t size() const { return nodes_.size(); }
@@ -70,11 +74,13 @@ class BeliefTree {
   /// nodes. Branch rewards are set; Q values are left to the caller.
   std::vector<int> expand(int i, const pomdp::BackupContext& context, bool parallel);
 
-  /// Hash of a belief, insensitive to rounding below 1e-9.
-  static uint64_t hashOf(const SparseBelief& b);
+  /// Hash of a belief, insensitive to rounding below the quantum.
+  uint64_t hashOf(const SparseBelief& b) const;
 
  private:
+  bool sameBelief(const SparseBelief& a, const SparseBelief& b) const;
   int numActions_;
+  double quantum_;
   std::vector<BeliefNode> nodes_;
   std::vector<ActionBranch> branches_;
   std::vector<ObservationEdge> edges_;

@@ -134,8 +134,11 @@ void SarsopEngine::prune(const pomdp::Stopwatch& clock, double timeLimit) {
       char any = 0;
       for (size_t c = 0; c < kept.size(); ++c) {
         const double vb = row[kept[c]];
-        below[c] &= static_cast<char>(va <= vb + 1e-12);  // alpha_a <= alpha_b so far
-        above[c] &= static_cast<char>(vb <= va + 1e-12);  // alpha_b <= alpha_a so far
+        // equal within 1e-12, relative below 1 (absolute, that was a tenth of
+        // values of 1e-11, audit P)
+        const double tie = 1e-12 * std::min(1.0, std::max(std::abs(va), std::abs(vb)));
+        below[c] &= static_cast<char>(va <= vb + tie);  // alpha_a <= alpha_b so far
+        above[c] &= static_cast<char>(vb <= va + tie);  // alpha_b <= alpha_a so far
         any |= below[c] | above[c];
       }
       if (!any) break;

@@ -12,7 +12,8 @@ namespace semap::sarsop {
 void DeepSamplingBins::configure(int bins, double valueMin, double valueMax, double maxEntropy) {
   bins_ = std::max(0, bins);
   valueMin_ = valueMin;
-  valueWidth_ = std::max(1e-12, (valueMax - valueMin) / std::max(1, bins_));
+  const double span = valueMax - valueMin;
+  valueWidth_ = span > 0 ? span / std::max(1, bins_) : 1.0;  // any width when every value is one
   entropyWidth_ = std::max(1e-12, maxEntropy / std::max(1, bins_));
   sum_.assign(static_cast<size_t>(bins_) * bins_, 0.0);
   count_.assign(static_cast<size_t>(bins_) * bins_, 0);
@@ -104,7 +105,9 @@ void SarsopEngine::trial(const pomdp::Stopwatch& clock, double timeLimit) {
     stats_.maxTrialDepth = std::max(stats_.maxTrialDepth, depth + 1);
 
     const double lo = childLower, up = childUpper;
-    if (up - lo <= 1e-12 * std::max(1.0, std::abs(up))) break;  // nothing left to learn here
+    // nothing left to learn here (relative below 1 too: values of 1e-11
+    // are values, audit P)
+    if (up - lo <= 1e-12 * std::abs(up)) break;
     const bool upperDone = up <= std::max(nextUpper, lo + eps * scale);
     const std::optional<double> predicted = bins_.predict(tree_.node(node));
     const bool lowerDone = !predicted || *predicted <= nextLower;

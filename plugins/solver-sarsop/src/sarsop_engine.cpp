@@ -10,8 +10,15 @@
 namespace semap::sarsop {
 
 namespace {
-// Relative gap at the root under which the bounds are equal up to rounding.
-constexpr double kRoundingGap = 1e-9;
+// Relative gap at the root under which the bounds are equal up to rounding:
+// a few dozen ulps (1e-9 declared tiger + 1e10, a gap of 107, converged, audit P).
+constexpr double kRoundingGap = 1e-14;
+// Finest belief quantum: masses closer than a few ulps of 1 are one belief.
+constexpr double kFinestQuantum = 1e-15;
+// A change of a bound by less than this is rounding, not an improvement:
+// relative, so that values of 1e-11 improve too (an absolute floor of 1e-12
+// froze them at the blind bound, audit P).
+double noise(double value) { return 1e-12 * std::abs(value); }
 // Work (roughly, multiply-adds) below which a parallel loop costs more than it saves.
 constexpr size_t kParallelWork = 20000;
 // Fewest new vectors that justify a prune (its cost is a pass over the tree).
@@ -144,13 +151,33 @@ void SarsopEngine::initialise(const pomdp::Vector& initialBelief, const pomdp::S
   if (options_.maxDepth > 0) {
     maxDepth_ = options_.maxDepth;
   } else {
-    // beyond this depth no gap can matter at the root any more
-    const double span = std::max(1e-12, valueMax_ - valueMin_);
+    // beyond this depth no gap can matter at the root any more: g^t span
+    // under 1e-9, or under a millionth of the target gap where that is
+    // smaller (values of 1e-11 had a depth of 1, and every trial stalled,
+    // audit P), but not under rounding (1e-12 span)
+    const double span = valueMax_ - valueMin_;
     const double g = context_.discount();
-    maxDepth_ = g > 0 ? static_cast<int>(std::ceil(std::log(1e-9 / span) / std::log(g))) : 1;
+    const double negligible = std::min(1e-9, std::max(1e-6 * termination.precision, 1e-12 * span));
+    maxDepth_ = g > 0 && span > 0 && negligible > 0
+                    ? static_cast<int>(std::ceil(std::log(negligible / span) / std::log(g)))
+                    : 1;
     maxDepth_ = std::max(1, std::min(maxDepth_, 2000));
   }
 
+  // Beliefs closer than the quantum share a node. Sharing b' with b errs by
+  // at most about |b' - b| (Vmax - Vmin) a step, 1/(1 - g) steps deep: the
+  // quantum keeps that under a quarter of the target gap, and is never above
+  // 1e-9 (the default, which the benchmarks and the compiled rooms keep).
+  // Where it was 1e-9 on a belief that drifts by 1e-9 a step under g =
+  // 0.9999, the successor merged into its own node, the branch counted as
+  // "repeat forever", and V̄ fell below V* (audit P).
+  {
+    const double span = valueMax_ - valueMin_;
+    double quantum = BeliefTree::kDefaultQuantum;
+    if (span > 0) quantum = termination.precision * (1.0 - context_.discount()) / (4.0 * span);
+    if (!(quantum <= BeliefTree::kDefaultQuantum)) quantum = BeliefTree::kDefaultQuantum;  // NaN too
+    tree_ = BeliefTree(model_.numActions(), std::max(quantum, kFinestQuantum));
+  }
   SparseBelief b0(initialBelief / total);
   bool created = false;
   root_ = tree_.findOrAdd(std::move(b0), created);
@@ -233,14 +260,14 @@ void SarsopEngine::backup(int node) {
   // and an upper bound of -infinity (audit O)
   for (int a = 0; a < A; ++a) {
     ActionBranch& br = tree_.branch(node, a);
-    if (a != bestLower && !br.pruned && br.qUpper < qLowerMax - 1e-12 * std::max(1.0, std::abs(qLowerMax))) {
+    if (a != bestLower && !br.pruned && br.qUpper < qLowerMax - noise(qLowerMax)) {
       br.pruned = true;
       ++stats_.prunedBranches;
     }
   }
 
   const double currentLower = refreshLower(node);
-  if (qLowerMax > currentLower + 1e-12 * std::max(1.0, std::abs(currentLower))) {
+  if (qLowerMax > currentLower + noise(currentLower)) {
     // alpha = R(.,a) + IR(b) + g T_a y, y(s') = sum_o O(o|s',a) alpha_{o}(s'),
     // alpha_o the vector best at b_ao (or at b where o cannot happen)
     const ActionBranch& br = tree_.branch(node, bestLower);
@@ -288,7 +315,7 @@ void SarsopEngine::backup(int node) {
   // too, so the upper bound never goes below it
   qUpperMax = std::max(qUpperMax, tree_.node(node).lower.value);
   const double currentUpper = refreshUpper(node);
-  if (qUpperMax < currentUpper - 1e-12 * std::max(1.0, std::abs(currentUpper))) {
+  if (qUpperMax < currentUpper - noise(currentUpper)) {
     BeliefNode& m = tree_.node(node);
     upper_.kill(m.upperPoint);
     m.upperPoint = upper_.add(m.belief, qUpperMax);

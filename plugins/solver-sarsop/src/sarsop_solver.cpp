@@ -29,7 +29,7 @@ class SarsopSolver : public Solver {
 
   std::vector<ParamSpec> parameters() const override {
     return {
-        ParamSpec::real("kappa", 0.5, 1e-6, 1.0,
+        ParamSpec::real("kappa", 0.5, 1e-6, 0.99,
                         "trial improvement factor: each trial aims to cut the gap at the root by this fraction"),
         ParamSpec::real("delta", 0.1, 0.0, 2.0,
                         "delta-dominance: a vector best at no tree belief is kept if it may win within this L1 "

@@ -92,8 +92,12 @@ Eigen::MatrixXd fastInformedBound(const pomdp::BackupContext& context, double to
 }
 
 int64_t UpperBound::add(const SparseBelief& b, double value) {
-  const double excess = value - b.dot(corners_);
-  if (!(excess < -1e-12) || b.index.empty()) return -1;
+  const double corner = b.dot(corners_);
+  const double excess = value - corner;
+  // below the corners' interpolation by more than 1e-12, relative below 1
+  // (absolute, it kept values of 1e-11 from adding any point, audit P)
+  const double floor = 1e-12 * std::min(1.0, std::max(std::abs(value), std::abs(corner)));
+  if (!(excess < -floor) || b.index.empty()) return -1;
   Point point{{}, b.index.front(), 0, 0.0, 0.0, excess, true};
   point.entries.reserve(b.index.size());
   for (size_t k = 0; k < b.index.size(); ++k) point.entries.push_back(Entry{b.index[k], b.mass[k]});

@@ -211,8 +211,10 @@ void removeDuplicateVectors(std::vector<AlphaVector>& gamma);
 /// Beliefs reached by random-action trajectories from b0: each trajectory
 /// restarts at b0 after `depth` steps (or at an impossible step); b0 comes
 /// first and beliefs equal (within 1e-9 in L1) to one already kept are
-/// skipped. Stops at `count` beliefs or after 50*count steps without enough
-/// distinct beliefs, or when `stop` returns true (checked every 64 steps).
+/// skipped. Stops at `count` beliefs, after 50*count steps without enough
+/// distinct beliefs, after 10 000 steps in a row that find none new (the
+/// reachable set is found), or when `stop` returns true (checked every 64
+/// steps).
 std::vector<SparseBelief> exploreBeliefs(const BackupContext& context, const SparseBelief& b0, size_t count,
                                          int depth, Rng& rng, const std::function<bool()>& stop = {});
 /// The same, also stopping, once it holds `minCount` beliefs, before their

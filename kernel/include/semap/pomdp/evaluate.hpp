@@ -51,8 +51,10 @@ struct EvaluateResult {
 constexpr int kMaxDefaultHorizon = 100000;
 
 /// The horizon at which the discounted tail max|R| gamma^H / (1 - gamma)
-/// drops below `epsilon`, at most kMaxDefaultHorizon (a discount of
-/// 0.99999999 would need 2.5e9 steps; before the cap it overflowed to 1).
+/// drops below `epsilon` and below 1e-4 of max|R| / (1 - gamma) (so that
+/// the horizon does not depend on the rewards' scale), at most
+/// kMaxDefaultHorizon (a discount of 0.99999999 would need 2.5e9 steps;
+/// before the cap it overflowed to 1).
 int defaultHorizon(const Model& model, double epsilon = 0.01);
 
 /// max|R| gamma^H / (1 - gamma): what a run of H steps may leave out.
