@@ -16,7 +16,7 @@
 // * the evidence set's literals are unit clauses.
 //
 // Weights per literal: an independent fact p and 1 − p; a member p_i and 1;
-// none 1 − Σp_i (0 within kChoiceMassTolerance, as chainWeights has it) and 1;
+// none 1 − Σp_i (0 within logic::choiceMassTolerance(k), as chainWeights has it) and 1;
 // gates 1 and 1. A model's weight is then its world's probability, and the
 // circuit's weighted count is P(evidence). Every fact of the program and
 // every group is in the scope, also those no query reaches (they are free
@@ -104,9 +104,15 @@ void ExactBackend::setDdnnfWeights() {
     weight_[Cnf::negate(l)] = fact.group >= 0 ? 1.0 : 1.0 - fact.probability;
   }
   for (size_t g = 0; g < program_.groups.size(); ++g) {
-    double left = 1.0;
-    for (int m : program_.groups[g].facts) left -= program_.facts[static_cast<size_t>(m)].probability;
-    weight_[Cnf::literal(noneVar_[g], false)] = left < logic::kChoiceMassTolerance ? 0.0 : left;
+    const auto& members = program_.groups[g].facts;
+    const double tolerance = logic::choiceMassTolerance(members.size());
+    double sum = 0;
+    for (int m : members) sum += program_.facts[static_cast<size_t>(m)].probability;
+    const double left = 1.0 - sum;
+    weight_[Cnf::literal(noneVar_[g], false)] = left < tolerance ? 0.0 : left;
+    if (sum > 1.0 + tolerance)  // scaled to 1, as chainWeights does (the count would, less exactly)
+      for (int m : members)
+        weight_[cnfLiteral(program_.factLiteral(m))] = program_.facts[static_cast<size_t>(m)].probability / sum;
   }
 }
 

@@ -332,7 +332,7 @@ InferenceResult SamplingBackend::estimate(const std::vector<EvidenceItem>& evide
     if (trues == 1) {
       weight *= gp.facts[static_cast<size_t>(groupTrue[g])].probability;
     } else {
-      groupMass[g] = 1.0 - falseMass > logic::kChoiceMassTolerance ? 1.0 - falseMass : 0.0;
+      groupMass[g] = 1.0 - falseMass > logic::choiceMassTolerance(gp.groups[g].facts.size()) ? 1.0 - falseMass : 0.0;
       weight *= groupMass[g];
     }
   }

@@ -198,6 +198,45 @@ TEST(Ddnnf, LargeAnnotatedDisjunctions) {
   EXPECT_THROW(ex.marginals({EvidenceItem{heads, false}, EvidenceItem{tails, false}}), ModelError);
 }
 
+// A group's mass left to "none" is rounding only within a few ulps: 4e-13
+// of `0.9999999999995::a; 1e-13::b.` is a real outcome, under both compilers
+// alike (a 1e-12 tolerance made it 0: the OBDD gave a = 1 and refused
+// evidence on b, the d-DNNF rescaled a, audit Q). A sum past 1 is scaled to
+// 1 by both.
+TEST(Ddnnf, BothCompilersKeepTheSmallMassOfAGroup) {
+  for (const std::string compiler : {"obdd", "ddnnf"}) {
+    GroundProgram gp;
+    const int g = gp.addGroup("ad");
+    const Literal a = gp.addFact("a", 0.9999999999995, g);
+    const Literal b = gp.addFact("b", 1e-13, g);
+    gp.queries = {Query{"a", a}, Query{"b", b}, Query{"neither", gp.addAnd({-a, -b})}, Query{"not_a", -a}};
+    auto ex = makeBackend(compiler);
+    ex.prepare(gp);
+    const auto r = ex.marginals({});
+    EXPECT_NEAR(r.marginals[0].probability, 0.9999999999995, 1e-16) << compiler;
+    EXPECT_NEAR(r.marginals[1].probability, 1e-13, 1e-20) << compiler;
+    // 0.9999999999995 is 1 - 5.0004e-13 as a double: what is left is that, less b
+    // (the OBDD carries P and 1 - P apart, exact to the last bit; the d-DNNF's
+    // count of a complement is exact to about 1e-16 absolute)
+    const double notA = 1 - 0.9999999999995, within = compiler == "obdd" ? 1e-20 : 1e-16;
+    EXPECT_NEAR(r.marginals[2].probability, notA - 1e-13, within) << compiler;
+    EXPECT_NEAR(r.marginals[3].probability, notA, within) << compiler;
+    const auto onB = ex.marginals({EvidenceItem{b, true}});
+    EXPECT_NEAR(onB.marginals[0].probability, 0.0, 1e-15) << compiler << ": evidence on b is possible";
+
+    GroundProgram over;
+    const int h = over.addGroup("over");
+    const Literal z1 = over.addFact("z1", 0.6, h);
+    const Literal z2 = over.addFact("z2", 0.4000000001, h);
+    over.queries = {Query{"z1", z1}, Query{"z2", z2}};
+    auto ox = makeBackend(compiler);
+    ox.prepare(over);
+    const auto o = ox.marginals({});
+    EXPECT_NEAR(o.marginals[0].probability, 0.6 / 1.0000000001, 1e-15) << compiler;
+    EXPECT_NEAR(o.marginals[1].probability, 0.4000000001 / 1.0000000001, 1e-15) << compiler;
+  }
+}
+
 // A 2000-step HMM: the circuit's depth is the search's, P(e) ≈ e^-1300,
 // and the answer matches the forward algorithm.
 TEST(Ddnnf, LongHmmChainDoesNotUnderflow) {

@@ -179,7 +179,7 @@ TEST(Exact, ADecimalSumOfOneLeavesNoNoneOutcome) {
 }
 
 TEST(ChainWeights, MembersThatTakeWhatIsLeftAreCertain) {
-  const auto w = semap::logic::chainWeights({0.7, 0.3, 0.2});
+  const auto w = semap::logic::chainWeights({0.7, 0.3, 1e-17});
   ASSERT_EQ(w.size(), 3u);
   EXPECT_NEAR(w[0].pTrue, 0.7, 1e-15);
   EXPECT_NEAR(w[0].pFalse, 0.3, 1e-15);
@@ -190,6 +190,11 @@ TEST(ChainWeights, MembersThatTakeWhatIsLeftAreCertain) {
   EXPECT_NEAR(half[0].pTrue, 0.4, 1e-15);
   EXPECT_NEAR(half[1].pTrue, 0.2 / 0.3, 1e-15);
   EXPECT_NEAR(half[1].pFalse, 0.1 / 0.3, 1e-15);
+  // past the mass by more than rounding: scaled to it, as the d-DNNF's count is
+  const auto over = semap::logic::chainWeights({0.7, 0.3, 0.2});
+  EXPECT_NEAR(over[0].pTrue, 0.7 / 1.2, 1e-15);
+  EXPECT_NEAR(over[1].pTrue, (0.3 / 1.2) / (1 - 0.7 / 1.2), 1e-15);
+  EXPECT_EQ(over[2].pTrue, 1.0) << "the last takes what is left";
 }
 
 TEST(Exact, ProgramEvidenceIsTheDefault) {

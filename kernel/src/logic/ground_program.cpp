@@ -58,17 +58,21 @@ Literal simplify(std::vector<Literal>& children, bool isAnd) {
 
 std::vector<ChainWeight> chainWeights(const std::vector<double>& probabilities, double mass) {
   std::vector<ChainWeight> out(probabilities.size());
+  const double tolerance = choiceMassTolerance(probabilities.size()) * mass;
+  double total = 0;
+  for (double p : probabilities) total += p;
+  const double scale = total > mass + tolerance ? mass / total : 1.0;
   double rem = mass;
   for (size_t i = 0; i < probabilities.size(); ++i) {
-    const double p = probabilities[i];
-    if (rem <= kChoiceMassTolerance) {
+    const double p = probabilities[i] * scale;
+    if (rem <= tolerance) {
       out[i] = {0.0, 1.0};  // nothing left: impossible
-    } else if (p >= rem - kChoiceMassTolerance) {
+    } else if (p >= rem - tolerance) {
       out[i] = {1.0, 0.0};  // takes what is left
     } else {
       out[i] = {p / rem, (rem - p) / rem};
     }
-    rem = p >= rem - kChoiceMassTolerance ? 0.0 : rem - p;
+    rem = p >= rem - tolerance ? 0.0 : rem - p;
   }
   return out;
 }

@@ -36,13 +36,24 @@ struct ChoiceGroup {
 /// outcome: `0.7::a; 0.3::b.` leaves 1 − 0.7 − 0.3 = 5.6e−17 in floating
 /// point, which is not a possible world (evidence ruling out a and b has
 /// probability 0).
-constexpr double kChoiceMassTolerance = 1e-12;
+constexpr double kChoiceMassTolerance = 1e-12;  ///< until 2026-12-25; kept for plugins that read it
+
+/// The mass of a group of `members` facts that is rounding, not probability:
+/// 4 ulps of 1 per member (8.9e-16 for two). Until 2026-12-25 it was
+/// kChoiceMassTolerance, 1e-12 for any group, which removed real mass:
+/// `0.9999999999995::a; 1e-13::b.` lost its 4e-13 of "neither" (audit Q).
+inline double choiceMassTolerance(size_t members) {
+  return 4.0 * static_cast<double>(members < 1 ? 1 : members) * 2.220446049250313e-16;
+}
 
 /// The weights of a group's chain variables c_1..c_k (fact i = ¬c_1 ∧ … ∧
 /// ¬c_(i−1) ∧ c_i): P(c_i) = p_i / r_i and P(¬c_i) = (r_i − p_i) / r_i, with
 /// r_i = mass − p_1 − … − p_(i−1) the mass left before member i. A member
-/// that takes what is left, to within kChoiceMassTolerance, is certain
-/// (P(c_i) = 1); the members after it are impossible (P(c_i) = 0).
+/// that takes what is left, to within choiceMassTolerance(k) · mass, is
+/// certain (P(c_i) = 1); the members after it are impossible (P(c_i) = 0).
+/// Members whose sum passes `mass` by more than that (the reader accepts
+/// up to 1e-9 over 1) are scaled to sum to it, as the d-DNNF's weighted
+/// count does.
 struct ChainWeight {
   double pTrue = 0;
   double pFalse = 1;
