@@ -123,6 +123,36 @@ pomdp::Model irRoom(int places, double accuracy, bool wait, double commitReward)
   return m;
 }
 
+pomdp::Model oneSpotRoom(double commitReward) {
+  pomdp::Model m;
+  m.name = "one-spot";
+  m.stateNames = {"here", "none"};
+  m.actionNames = {"move_here", "look", "wait"};
+  m.observationNames = {"no", "yes"};
+  m.discount = 0.95;
+  m.reward = Eigen::MatrixXd(2, 3);
+  m.reward << -0.1, -0.1, 0, -0.1, -0.1, 0;
+  pomdp::SparseMatrix identity(2, 2);
+  identity.setIdentity();
+  Eigen::MatrixXd blind(2, 2), look(2, 2);
+  blind << 1, 0, 1, 0;
+  look << 0.1, 0.9, 0.95, 0.05;
+  for (int a = 0; a < 3; ++a) {
+    m.transition.push_back(identity);
+    m.observation.push_back((a == 1 ? look : blind).sparseView());
+  }
+  pomdp::InformationRewardFactor f;
+  f.name = "commit";
+  f.choiceNames = {"commit_here", "commit_none"};
+  f.rewards = {pomdp::Vector(2), pomdp::Vector(2)};
+  f.rewards[0] << commitReward, -9 * commitReward;
+  f.rewards[1] << -9 * commitReward, commitReward;
+  m.informationRewards.push_back(f);
+  m.initialBelief = pomdp::Vector(2);
+  m.initialBelief << 1.0 / 3, 2.0 / 3;
+  return m;
+}
+
 std::string sharedProblem(const std::string& file) { return std::string(SEMAP_SHARED_DIR) + "/benchmarks/pomdp/" + file; }
 
 }  // namespace semap::sarsop::testmodels

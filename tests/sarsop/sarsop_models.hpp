@@ -18,6 +18,11 @@ pomdp::Model randomModel(uint64_t seed, int states, int actions, int observation
 /// With `wait`, a last action "wait" is free, changes nothing and observes
 /// "none" for certain (the compiled partitions' doNothing).
 pomdp::Model irRoom(int places = 3, double accuracy = 0.9, bool wait = false, double commitReward = 1.0);
+/// A compiled room of one placement: the object is there or elsewhere
+/// ("none", 2/3); a look (cost 0.1) answers yes with 0.9 where it is, 0.05
+/// where it is not; a move to the same spot (cost 0.1) and a free wait
+/// change nothing; one IR factor commits to "here" or "none".
+pomdp::Model oneSpotRoom(double commitReward);
 /// Path of a problem in the shared benchmark folder.
 std::string sharedProblem(const std::string& file);
 

@@ -150,44 +150,6 @@ TEST(SarsopPlugin, AFreeWaitingActionDoesNotTrapTheTrials) {
   EXPECT_GT(with.lowerBound, 5.0);
 }
 
-namespace {
-
-/// A compiled room of one placement: the object is there or elsewhere
-/// ("none", 2/3); a look (cost 0.1) answers yes with 0.9 where it is, 0.05
-/// where it is not; a move to the same spot (cost 0.1) and a free wait
-/// change nothing; one IR factor commits to "here" or "none".
-pomdp::Model oneSpotRoom(double commitReward) {
-  pomdp::Model m;
-  m.name = "one-spot";
-  m.stateNames = {"here", "none"};
-  m.actionNames = {"move_here", "look", "wait"};
-  m.observationNames = {"no", "yes"};
-  m.discount = 0.95;
-  m.reward = Eigen::MatrixXd(2, 3);
-  m.reward << -0.1, -0.1, 0, -0.1, -0.1, 0;
-  pomdp::SparseMatrix identity(2, 2);
-  identity.setIdentity();
-  Eigen::MatrixXd blind(2, 2), look(2, 2);
-  blind << 1, 0, 1, 0;
-  look << 0.1, 0.9, 0.95, 0.05;
-  for (int a = 0; a < 3; ++a) {
-    m.transition.push_back(identity);
-    m.observation.push_back((a == 1 ? look : blind).sparseView());
-  }
-  pomdp::InformationRewardFactor f;
-  f.name = "commit";
-  f.choiceNames = {"commit_here", "commit_none"};
-  f.rewards = {pomdp::Vector(2), pomdp::Vector(2)};
-  f.rewards[0] << commitReward, -9 * commitReward;
-  f.rewards[1] << -9 * commitReward, commitReward;
-  m.informationRewards.push_back(f);
-  m.initialBelief = pomdp::Vector(2);
-  m.initialBelief << 1.0 / 3, 2.0 / 3;
-  return m;
-}
-
-}  // namespace
-
 TEST(SarsopPlugin, BoundsOfAHundredMillionStayFiniteAndOrdered) {
   // Commit rewards of 1e8 make values of 1e9, whose bounds cross by rounding
   // (1e-10 relative). Until 2026-12-25 every branch of a belief was then
@@ -197,7 +159,7 @@ TEST(SarsopPlugin, BoundsOfAHundredMillionStayFiniteAndOrdered) {
   // its trial limit, with bounds 1e-10 apart; at scale 1 it converges.
   auto solver = loadSarsop();
   for (double scale : {1.0, 1e8}) {
-    const pomdp::Model room = oneSpotRoom(scale);
+    const pomdp::Model room = testmodels::oneSpotRoom(scale);
     const SolveResult r = solveFor(*solver, room, 60, 20000, 1e-3);
     ASSERT_TRUE(r.upperBound) << r.message;
     EXPECT_TRUE(std::isfinite(*r.upperBound)) << r.message;
