@@ -14,7 +14,8 @@ pomdp::Model tiger();
 pomdp::Model randomModel(uint64_t seed, int states, int actions, int observations, int fanout);
 /// A room with two objects, each at one of `places` places, found by looking
 /// at one place at a time (a noisy yes/no per object, right with `accuracy`);
-/// one information-reward factor per object (R_c = 1, R_i = 9, so beta = 0.9).
+/// one information-reward factor per object (R_c = commitReward, R_i = 9 R_c,
+/// so beta = 0.9).
 /// With `wait`, a last action "wait" is free, changes nothing and observes
 /// "none" for certain (the compiled partitions' doNothing).
 pomdp::Model irRoom(int places = 3, double accuracy = 0.9, bool wait = false, double commitReward = 1.0);
