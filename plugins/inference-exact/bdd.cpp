@@ -22,6 +22,11 @@ double Scaled::value() const {
   return std::ldexp(m, static_cast<int>(e));
 }
 
+double Scaled::logValue() const {
+  if (m == 0) return -HUGE_VAL;
+  return std::log(m) + static_cast<double>(e) * 0.69314718055994530942;
+}
+
 namespace {
 inline double shifted(double m, int64_t by) {
   // m * 2^by for by <= 0; anything below the double range is negligible

@@ -20,6 +20,8 @@ struct Scaled {
   static Scaled of(double x);
   /// The plain double (may underflow to 0 or overflow).
   double value() const;
+  /// ln of the number, finite however small it is (-inf for 0).
+  double logValue() const;
   bool isZero() const { return m == 0; }
 };
 /// a*x + b*y for weights a, b >= 0.

@@ -192,6 +192,7 @@ InferenceResult ExactBackend::marginalsDdnnf(const std::vector<Literal>& key) {
   circuit.differentiate(dValue_, static_cast<uint32_t>(weight_.size() / 2), dDerivative_);
   InferenceResult result;
   result.evidenceProbability = pe.value();
+  result.logEvidenceProbability = pe.logValue();
   result.marginals.reserve(program_.queries.size());
   for (const auto& q : program_.queries) {
     const uint32_t l = cnfLiteral(q.literal);

@@ -411,6 +411,7 @@ InferenceResult ExactBackend::marginals(const std::vector<EvidenceItem>& evidenc
   if (pe.isZero()) throw impossibleEvidence(key);
   InferenceResult result;
   result.evidenceProbability = pe.value();
+  result.logEvidenceProbability = pe.logValue();
   result.marginals.reserve(program_.queries.size());
   for (size_t q = 0; q < program_.queries.size(); ++q) {
     const Scaled pq = Bdd::valueOf(entry.conditioned[q], pos_, neg_);

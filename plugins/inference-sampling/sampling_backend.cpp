@@ -311,10 +311,12 @@ InferenceResult SamplingBackend::estimate(const std::vector<EvidenceItem>& evide
     }
   }
 
-  // the weight of the clamped facts (constant over all samples)
-  double weight = 1.0;
+  // the weight of the clamped facts (constant over all samples), as a log:
+  // a product of a thousand halves is below the double range (audit Q)
+  double logWeight = 0.0;
   for (size_t f = 0; f < gp.facts.size(); ++f)
-    if (clamped[f] >= 0 && gp.facts[f].group < 0) weight *= clamped[f] ? gp.facts[f].probability : 1 - gp.facts[f].probability;
+    if (clamped[f] >= 0 && gp.facts[f].group < 0)
+      logWeight += clamped[f] ? std::log(gp.facts[f].probability) : std::log1p(-gp.facts[f].probability);
   std::vector<int> groupTrue(gp.groups.size(), -1);
   std::vector<double> groupMass(gp.groups.size(), 1.0);  // mass left for the unclamped members
   for (size_t g = 0; g < gp.groups.size(); ++g) {
@@ -330,13 +332,13 @@ InferenceResult SamplingBackend::estimate(const std::vector<EvidenceItem>& evide
     }
     if (trues > 1) throw impossible();
     if (trues == 1) {
-      weight *= gp.facts[static_cast<size_t>(groupTrue[g])].probability;
+      logWeight += std::log(gp.facts[static_cast<size_t>(groupTrue[g])].probability);
     } else {
       groupMass[g] = 1.0 - falseMass > logic::choiceMassTolerance(gp.groups[g].facts.size()) ? 1.0 - falseMass : 0.0;
-      weight *= groupMass[g];
+      logWeight += std::log(groupMass[g]);
     }
   }
-  if (!(weight > 0)) throw impossible();
+  if (!(logWeight > kNegInf)) throw impossible();
   auto isConstantFact = [&](size_t f) {
     const int g = gp.facts[f].group;
     return clamped[f] >= 0 || (g >= 0 && groupTrue[static_cast<size_t>(g)] >= 0);
@@ -764,9 +766,10 @@ InferenceResult SamplingBackend::estimate(const std::vector<EvidenceItem>& evide
   }
   InferenceResult result;
   result.samples = static_cast<size_t>(reportedEss);
-  double logPe = std::log(weight);
+  double logPe = logWeight;
   for (size_t c = 0; c < ne; ++c) logPe += compMax[c] + std::log(compS1[c] / static_cast<double>(samples));
   result.evidenceProbability = std::exp(logPe);
+  result.logEvidenceProbability = logPe;
   const auto dsamples = static_cast<double>(samples);
   for (size_t q = 0; q < nq; ++q) {
     double p = 0, se = 0;

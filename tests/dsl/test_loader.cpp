@@ -342,6 +342,24 @@ TEST(DslImports, MissingImportHintWhenTheWorldPathHasNoFolder) {
   EXPECT_EQ(sink.diagnostics()[0].hint, "did you mean 'equipment.world'?") << sink.renderToString();
 }
 
+// An import the system refuses to follow (a loop of symbolic links) says
+// why, not "cannot find" with a hint naming the very file (audit R).
+TEST(DslImports, AnImportThroughALoopOfSymbolicLinksSaysSo) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("semap_imploop_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::create_symlink("l2.world", dir / "l1.world");
+  fs::create_symlink("l1.world", dir / "l2.world");
+  std::ofstream(dir / "main.world") << "import \"l1.world\"\n";
+  DiagnosticSink sink;
+  loadWorld((dir / "main.world").string(), sink);
+  fs::remove_all(dir);
+  ASSERT_FALSE(sink.diagnostics().empty());
+  EXPECT_EQ(sink.diagnostics()[0].message, "cannot read imported file \"l1.world\": Too many levels of symbolic links")
+      << sink.renderToString();
+  EXPECT_EQ(sink.diagnostics()[0].location.line, 1);
+}
+
 // 'initial uniform' is a setting an importing file overrides like any other:
 // the importer's priors replace an imported 'initial uniform' for their
 // objects, the importer's 'initial uniform' replaces the imported priors, and

@@ -102,7 +102,12 @@ TEST(Experiments, StaticHellingerStartsAt080AndFallsAndTheDiningRoomIsLeastVisit
   for (const auto& r : decisions) selected[r.at("partition")] += std::stoi(r.at("selected"));
   ASSERT_TRUE(selected.count("dining_room"));
   for (const auto& [p, n] : selected) EXPECT_LE(selected["dining_room"], n) << "dining room vs " << p;
-  EXPECT_TRUE(fs::exists(out + "/manifest.json"));
+  ASSERT_TRUE(fs::exists(out + "/manifest.json"));
+  // every file read is in `inputs`, the --config file after the world's (audit R: it was left out)
+  const auto inputs = nlohmann::json::parse(readText(out + "/manifest.json")).at("inputs");
+  ASSERT_GE(inputs.size(), 2u);
+  EXPECT_NE(inputs.front().get<std::string>().find("static.world: "), std::string::npos) << inputs;
+  EXPECT_NE(inputs.back().get<std::string>().find("quick.toml: "), std::string::npos) << inputs;
 }
 
 TEST(Experiments, DynamicPeaksAfterEachChangeThenRecovers) {
@@ -357,7 +362,7 @@ TEST(Experiments, APathTheSystemRefusesIsBadInputNotAnInternalError) {
   const std::string log = outDir("long-path") + ".log";
   EXPECT_EQ(shell("'" + kCli + "' run '" + kExamples + "static.world' --resume '" + longName + "/checkpoint.json' >'" +
                   log + "' 2>&1"),
-            1);
+            2);  // a file named on the command line that the system refuses: a usage error
   std::ifstream in(log);
   std::stringstream text;
   text << in.rdbuf();
@@ -384,13 +389,13 @@ TEST(Experiments, ResumingFromAFolderIsAnError) {
   const std::string folder = outDir("resume-folder");
   std::filesystem::create_directories(folder);
   const std::string log = folder + ".log";
-  EXPECT_EQ(shell("'" + kCli + "' --config '" + kExamples + "quick.toml' run '" + kExamples + "static.world' --resume '" +
-                  folder + "' >'" + log + "' 2>&1"),
-            1);
+  EXPECT_EQ(shell("'" + kCli + "' --config '" + kExamples + "quick.toml' run '" + kExamples +
+                  "static.world' --resume '" + folder + "' >'" + log + "' 2>&1"),
+            2);  // as every command-line file that is a folder (exit 1 until 2026-12-25)
   std::ifstream in(log);
   std::stringstream text;
   text << in.rdbuf();
-  EXPECT_NE(text.str().find(folder + ": not a file"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("--resume: File is actually a directory: " + folder), std::string::npos) << text.str();
 }
 
 TEST(Experiments, ARunIsNotWrittenOverAnotherUnasked) {
@@ -756,6 +761,15 @@ TEST(Experiments, OnlineDrivesARobotThroughJsonLines) {
   out = lines(dir + "/bad.out");
   EXPECT_EQ(out.back().at("reason"), "error") << out.back().dump();
   EXPECT_NE(out.back().at("error").get<std::string>().find(bad + ":3: "), std::string::npos) << out.back().dump();
+  EXPECT_EQ(out.back().at("last_answered"), 2) << out.back().dump();
+  // an answer whose envelope is right but whose "seen" is refused is not taken either (audit R: it counted)
+  const std::string empty = answers("empty.in", 10, R"({"ok": true, "seen": {}})");
+  EXPECT_EQ(online("static.world", empty, dir + "/empty.out", dir + "/empty.log"), 1);
+  out = lines(dir + "/empty.out");
+  EXPECT_NE(out.back().at("error").get<std::string>().find("\"seen\" needs true or false for 'mug_gray'"),
+            std::string::npos)
+      << out.back().dump();
+  EXPECT_EQ(out.back().at("last_answered"), 2) << out.back().dump();
 }
 
 // `semap online --out` keeps a record: every line written and read, timed,
@@ -973,6 +987,18 @@ TEST(Experiments, AResumeOfAnotherScenarioOrErrorFactorIsRefused) {
       shell(base + "run '" + kExamples + "static.world' --error-factor 1e300 --no-plots --quiet >'" + log + "' 2>&1"),
       2);
   EXPECT_NE(readText(log).find("--error-factor: '1e300' is more than 1e+12"), std::string::npos) << readText(log);
+  // so is each factor of a sweep, and a checkpoint that is not there (audit R: both were 1)
+  for (const auto& [flags, says] : std::vector<std::pair<std::string, std::string>>{
+           {"--sweep-error 1,1e13", "--sweep-error: '1e13' is more than 1e+12"},
+           {"--sweep-error 1,-1", "'-1' is not a finite number >= 0"},
+           {"--sweep-error abc", "'abc' is not a finite number >= 0"},
+           {"--resume '" + part + "/none.json'", "--resume: File does not exist"},
+           {"--resume '" + part + "'", "--resume: File is actually a directory"}}) {
+    EXPECT_EQ(shell(base + "run '" + kExamples + "static.world' " + flags + " --no-plots --quiet >'" + log + "' 2>&1"),
+              2)
+        << flags;
+    EXPECT_NE(readText(log).find(says), std::string::npos) << flags << ": " << readText(log);
+  }
   // another seed changes the policies' identities: the refusal names the seed, not the model
   EXPECT_EQ(
       shell("'" + kCli + "' --seed 2 --threads 1 --config '" + kExamples + "quick.toml' --set run.steps=30 run '" +

@@ -248,6 +248,7 @@ TEST(Ddnnf, LongHmmChainDoesNotUnderflow) {
   EXPECT_NEAR(r.marginals[0].probability, hmm.sunAtEnd, 1e-9);
   EXPECT_LT(hmm.logEvidence, -800);
   EXPECT_EQ(r.evidenceProbability, 0.0);  // underflows a double; the scaled passes do not
+  EXPECT_NEAR(r.logEvidenceProbability, hmm.logEvidence, 1e-9 * -hmm.logEvidence);
   EXPECT_LT(ex.stats().circuitNodes, 60u * T);
 }
 

@@ -221,6 +221,7 @@ TEST(Exact, LongHmmChainDoesNotUnderflow) {
   EXPECT_NEAR(r.marginals[0].probability, hmm.sunAtEnd, 1e-9);
   EXPECT_LT(hmm.logEvidence, -800);  // P(e) underflows a double: the scaled evaluation must not
   EXPECT_EQ(r.evidenceProbability, 0.0);
+  EXPECT_NEAR(r.logEvidenceProbability, hmm.logEvidence, 1e-9 * -hmm.logEvidence);
   EXPECT_LT(ex.stats().circuitNodes, 40u * T);  // linear in T with the structural order
 }
 

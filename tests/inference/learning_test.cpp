@@ -83,6 +83,24 @@ TEST(Lfi, ObservedFactsLearnTheirFrequencySharedOverGroundings) {
   EXPECT_NEAR(l.result.logLikelihood, 3 * std::log(0.6) + 2 * std::log(0.4), 1e-9);
 }
 
+// An example whose probability is below the double range (1 200 tosses in
+// one example: e^-815): the log-likelihood is the closed form's, not -inf
+// (until 2026-12-25 it was ln of P(example) as a double, and EM stopped at
+// its first iteration).
+TEST(Lfi, AnExampleBelowTheDoubleRangeKeepsItsLogLikelihood) {
+  std::string examples;
+  for (int c = 1; c <= 1200; ++c)
+    examples += "evidence(heads(" + std::to_string(c) + "), " + (c <= 700 ? "true" : "false") + ").\n";
+  LearningOptions start;
+  start.seed = 3;
+  const Learned l = learn("t(_)::heads(C) :- between(1, 1200, C).\n", examples, start);
+  ASSERT_EQ(l.parameters.size(), 1u);
+  EXPECT_NEAR(l.result.values[0], 7.0 / 12.0, 1e-9);
+  EXPECT_NEAR(l.result.logLikelihood, 700 * std::log(7.0 / 12) + 500 * std::log(5.0 / 12), 1e-6);
+  EXPECT_LT(l.result.logLikelihood, -745) << "P(example) must be below the double range for this test";
+  EXPECT_TRUE(l.result.converged);
+}
+
 TEST(Lfi, AnnotatedDisjunctionLearnsItsHeadsAndItsNone) {
   const Learned l = learn("t(_)::d(1); t(_)::d(2); t(_)::d(3).\n",
                           "evidence(d(1)).\n---\nevidence(d(1)).\n---\nevidence(d(2)).\n---\n"

@@ -1,6 +1,8 @@
 // Both backends through the real plugin loader, as the kernel uses them.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <memory>
 
 #include "semap/core/error.hpp"
@@ -82,10 +84,14 @@ class HalfBackend : public semap::InferenceBackend {
     if (imprecise) throw semap::PrecisionError("too few samples");
     semap::InferenceResult r;
     for (const auto& q : queries_) r.marginals.push_back({q.name, 0.5, 0});
+    r.evidenceProbability = pe;
+    r.logEvidenceProbability = logPe;
     return r;
   }
   void setProbabilities(const std::vector<semap::logic::ProbabilityUpdate>&) override {}
   bool imprecise = false;
+  double pe = 1.0;                                          // what it answers for P(e)
+  double logPe = std::numeric_limits<double>::quiet_NaN();  // and for ln P(e)
 
  private:
   bool evidence_;
@@ -128,5 +134,33 @@ TEST(InferencePlugins, APrecisionErrorKeepsItsTypeThroughTheGuard) {
     FAIL() << "nothing thrown";
   } catch (const semap::PrecisionError& e) {
     EXPECT_NE(std::string(e.what()).find("plugin 'half': too few samples"), std::string::npos) << e.what();
+  }
+}
+
+// ln P(e) crosses the boundary beside P(e): a backend that gives only P(e)
+// (as plugins written before 2026-12-25 did) gets its logarithm from the
+// guard; one whose two numbers disagree, or that says P(e) > 1, is refused.
+TEST(InferencePlugins, TheGuardKeepsTheLogOfTheEvidenceProbabilityTrue) {
+  auto inner = std::make_shared<HalfBackend>(true);
+  auto guarded = semap::guard(inner);
+  guarded->prepare(burglary());
+  inner->pe = 0.25;
+  EXPECT_DOUBLE_EQ(guarded->marginals({}, true).logEvidenceProbability, std::log(0.25)) << "filled in";
+  inner->logPe = std::log(0.25);
+  EXPECT_DOUBLE_EQ(guarded->marginals({}, true).logEvidenceProbability, std::log(0.25));
+  inner->pe = 0;  // below the double range: only the logarithm says how small
+  inner->logPe = -2000;
+  EXPECT_EQ(guarded->marginals({}, true).logEvidenceProbability, -2000);
+  for (const auto& [pe, logPe] : std::vector<std::pair<double, double>>{
+           {0.25, std::log(0.5)}, {0, -10}, {1.5, std::log(1.5)}, {0.5, std::nan("")}, {0.5, 0.1}}) {
+    inner->pe = pe;
+    inner->logPe = logPe;
+    if (std::isnan(logPe)) inner->pe = std::nan("");
+    try {
+      guarded->marginals({}, true);
+      ADD_FAILURE() << "P(e) = " << inner->pe << ", ln P(e) = " << logPe << " accepted";
+    } catch (const semap::PluginError& e) {
+      EXPECT_NE(std::string(e.what()).find("P(evidence)"), std::string::npos) << e.what();
+    }
   }
 }

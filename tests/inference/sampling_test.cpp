@@ -413,3 +413,39 @@ TEST(Sampling, WeightingIsDeterministicAndSerialEqualsParallel) {
   EXPECT_EQ(a.samples, b.samples);
   EXPECT_EQ(a.evidenceProbability, b.evidenceProbability);
 }
+
+// Evidence far below the double range (audit Q): 1100 clamped facts of 1/2
+// are 2^-1100, and 800 observed noisy-ors of 0.36 each e^-817, per world. The
+// sampler carries both as logarithms: the answers are those of the evidence,
+// ln P(e) is finite and P(e) itself reads 0 (until 2026-12-25 the clamped
+// product was a plain double and the evidence was refused as impossible).
+TEST(Sampling, EvidenceBelowTheDoubleRangeIsCarriedAsALogarithm) {
+  for (const char* method : {"auto", "likelihood"}) {  // rejection never meets 1100 facts
+    SCOPED_TRACE(method);
+    GroundProgram gp;
+    std::vector<EvidenceItem> ev;
+    for (int i = 0; i < 1100; ++i) ev.push_back({gp.addFact("f" + std::to_string(i), 0.5), true});
+    const Literal g = gp.addFact("g", 0.3);
+    gp.queries = {Query{"g", g}, Query{"f0", ev[0].literal}};
+    auto s = makeSampler(method, 20000);
+    s.prepare(gp);
+    const auto r = s.marginals(ev);
+    EXPECT_NEAR(r.marginals[0].probability, 0.3, 4 * r.marginals[0].standardError);
+    EXPECT_EQ(r.marginals[1].probability, 1.0);
+    EXPECT_NEAR(r.logEvidenceProbability, 1100 * std::log(0.5), 1e-9);
+    EXPECT_EQ(r.evidenceProbability, 0.0);
+  }
+  GroundProgram gp;
+  const Literal g = gp.addFact("g", 0.3);
+  std::vector<EvidenceItem> ev;
+  for (int i = 0; i < 800; ++i)
+    ev.push_back(
+        {gp.addOr({gp.addFact("c" + std::to_string(i), 0.2), gp.addFact("d" + std::to_string(i), 0.2)}), true});
+  gp.queries = {Query{"g", g}};
+  auto s = makeSampler("weighting", 20000);
+  s.prepare(gp);
+  const auto r = s.marginals(ev);
+  EXPECT_NEAR(r.marginals[0].probability, 0.3, 4 * r.marginals[0].standardError);
+  EXPECT_NEAR(r.logEvidenceProbability, 800 * std::log(0.36), 1e-6);
+  EXPECT_EQ(r.evidenceProbability, 0.0);
+}

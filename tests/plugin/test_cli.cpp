@@ -99,7 +99,7 @@ TEST(Cli, PluginsCheckReportsARefusedPluginWithExitCode3) {
 
 TEST(Cli, BadCategoryAndUsageExitCodes) {
   CliRun r = semapCli("plugins --category solvr", "");
-  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.rc, 2) << "a value not among the flag's choices is a usage error";
   EXPECT_THAT(r.out, HasSubstr("did you mean 'solver'?"));
   EXPECT_EQ(semapCli("--no-such-option plugins", "").rc, 2);
   EXPECT_EQ(semapCli("", "").rc, 2);
@@ -248,6 +248,8 @@ TEST(Cli, ProbPrintsProbLogLinesOrOneJsonObject) {
       EXPECT_GT(se, 0.0);
       EXPECT_NEAR(c, 1 - 0.7 * 0.4, 5 * se);
       EXPECT_GT(j.at("effective_sample_size").get<double>(), 0.0);
+      EXPECT_EQ(j.at("evidence_probability").get<double>(), 1.0) << "no evidence";
+      EXPECT_EQ(j.at("log_evidence_probability").get<double>(), 0.0);
     }
   }
 }
@@ -321,6 +323,26 @@ TEST(Cli, ImpossibleEvidenceIsSaidWhereItIsWritten) {
     EXPECT_THAT(r.out, HasSubstr("(InconsistentEvidenceError)")) << how;
     EXPECT_THAT(r.out, HasSubstr("contra.pl:3:1: note: evidence given here")) << how;
   }
+}
+
+// Evidence too unlikely for the sampler (none of its worlds meets it) is
+// said at the evidence clause it names (before 2026-12-25: no location).
+TEST(Cli, EvidenceTooUnlikelyToSampleIsSaidWhereItIsWritten) {
+  semap::test::PluginFolder folder;
+  const std::filesystem::path program = folder.dir / "rare.pl";
+  {
+    std::ofstream(program) << "0.5::b.\n0.0001::a.\n0.0001::c.\nq :- a.\nq :- c.\nevidence(b).\nevidence(q).\n"
+                              "query(b).\n";
+  }
+  CliRun r = semapCli("prob '" + program.string() +
+                          "' --backend sampling --samples 64 --set inference.method=likelihood "
+                          "--set inference.max_growth=1",
+                      SEMAP_PLUGIN_DIR);
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("rare.pl:7:1: error: plugin 'sampling': sampling inference: none of 64 sampled "
+                               "worlds satisfied the evidence (evidence(q,true)"));
+  EXPECT_THAT(r.out, HasSubstr("(PrecisionError)"));
+  EXPECT_THAT(r.out, HasSubstr("rare.pl:6:1: note: evidence given here"));
 }
 
 // DTProbLog (`problog dt`): the decisions of highest expected utility; every
@@ -409,25 +431,30 @@ TEST(Cli, ProbDtGroundsDecisionAndUtilityRules) {
   EXPECT_TRUE(j.at("decisions")[2].at("relevant").get<bool>());
   EXPECT_FALSE(j.at("decisions")[3].at("relevant").get<bool>()) << "no utility depends on advertise(c)";
 
-  CliRun unbound = shell(cli + "'" + write("unbound.pl", "?::m(P).\nutility(m(a), 1).\n") + "' --dt 2>&1");
-  EXPECT_EQ(unbound.rc, 1) << unbound.out;
-  EXPECT_THAT(unbound.out, HasSubstr("unbound.pl:1:1: error: a decision '?::m(X0)' has variables and no body"));
-  CliRun extra =
-      shell(cli + "'" + write("extra.pl", "e(a, b).\n?::m(P) :- e(P, Q).\nutility(m(a), 1).\n") + "' --dt 2>&1");
-  EXPECT_EQ(extra.rc, 1) << extra.out;
-  EXPECT_THAT(extra.out, HasSubstr("extra.pl:2:1: error: the body of the decision '?::m(X0)' has variables that its "
-                                   "head does not"));
-  CliRun lottery =
-      shell(cli + "'" + write("lottery.pl", "0.4::q.\n?::d.\nutility(d, -1).\nutility(x, 2) :- q.\n") + "' --dt 2>&1");
-  EXPECT_EQ(lottery.rc, 1) << lottery.out;
-  EXPECT_THAT(lottery.out, HasSubstr("the utility utility(x,2) does not hold for certain"));
+  // each refused with exit 1 and these words
+  auto refuses = [&](const std::string& name, const std::string& text, const std::vector<std::string>& says) {
+    CliRun r = shell(cli + "'" + write(name, text) + "' --dt 2>&1");
+    EXPECT_EQ(r.rc, 1) << name << ": " << r.out;
+    for (const auto& s : says) EXPECT_THAT(r.out, HasSubstr(s)) << name;
+    return r;
+  };
+  refuses("unbound.pl", "?::m(P).\nutility(m(a), 1).\n",
+          {"unbound.pl:1:1: error: a decision '?::m(X0)' has variables and no body"});
+  refuses("extra.pl", "e(a, b).\n?::m(P) :- e(P, Q).\nutility(m(a), 1).\n",
+          {"extra.pl:2:1: error: the body of the decision '?::m(X0)' has variables that its head does not"});
+  refuses("lottery.pl", "0.4::q.\n?::d.\nutility(d, -1).\nutility(x, 2) :- q.\n",
+          {"lottery.pl:4:1: error: --dt: the utility utility(x,2) does not hold for certain"});
   const std::string head = "p(1).\n?::d(X) :- p(X).\n";
-  CliRun number = shell(cli + "'" + write("number.pl", head + "utility(X, 5) :- p(X).\n") + "' --dt 2>&1");
-  EXPECT_EQ(number.rc, 1) << number.out;
-  EXPECT_THAT(number.out, HasSubstr("the utility utility(1,5) does not score an atom"));
-  CliRun unvalued = shell(cli + "'" + write("unvalued.pl", head + "utility(d(X), V) :- p(X).\n") + "' --dt 2>&1");
-  EXPECT_EQ(unvalued.rc, 1) << unvalued.out;
-  EXPECT_THAT(unvalued.out, HasSubstr("has no number for its value"));
+  refuses("number.pl", head + "utility(X, 5) :- p(X).\n",
+          {"number.pl:3:1: error: --dt: the utility utility(1,5) does not score an atom"});
+  refuses("unvalued.pl", head + "utility(d(X), V) :- p(X).\n",
+          {"unvalued.pl:3:1: error: --dt: the utility utility(d(1),X0) has no number for its value"});
+  // with several utility rules the error lists them all
+  refuses("several.pl", head + "utility(d(1), 2).\nutility(d(X), 1) :- p(X).\nutility(e(X), V) :- p(X).\n",
+          {"several.pl: error: --dt (from one of the utility rules at 4:1, 5:1): the utility utility(e(1),"});
+  const CliRun huge = refuses("huge.pl", "?::d.\nutility(d, 1e308).\nutility(d, 1.5e308).\n",
+                              {"huge.pl: --dt: the expected utility of an assignment is inf"});
+  EXPECT_THAT(huge.out, Not(HasSubstr("SCORE")));
   CliRun computed =
       shell(cli + "'" + write("computed.pl", head + "utility(d(X), V) :- p(X), V is X * 2.5.\n") + "' --dt 2>&1");
   EXPECT_EQ(computed.rc, 0) << computed.out;
@@ -531,7 +558,7 @@ TEST(Cli, PluginsCheckSaysWhyALibraryWithoutManifestIsUnusable) {
   CliRun check = semapCli("plugins --check --category solver", folder.dir.string());
   EXPECT_EQ(check.rc, 3) << check.out;
   EXPECT_THAT(check.out, HasSubstr(old + ": no manifest libsemap-old.json beside it"));
-  EXPECT_THAT(check.out, HasSubstr("was built for plugin ABI 0, this kernel has ABI 1"));
+  EXPECT_THAT(check.out, HasSubstr("was built for plugin ABI 1, this kernel has ABI 2"));
   EXPECT_THAT(check.out, HasSubstr("libsemap-text.so: is not a loadable shared library"));
   EXPECT_EQ(semapCli("plugins", folder.dir.string()).rc, 0);
 }
@@ -790,4 +817,64 @@ TEST(Cli, ANameOnlyALibraryWithoutManifestHasIsUnknownAndSaysWhy) {
   EXPECT_THAT(r.out, HasSubstr("--solver stray: error: no solver plugin named 'stray' (available: fixture"));
   EXPECT_THAT(r.out, HasSubstr("); " + (folder.dir / "libsemap-stray.so").string() +
                                ": no manifest libsemap-stray.json beside it"));
+}
+
+// A partitioner named in the run configuration replaces the world's own
+// partitions, so those are not held against the world: a room too big to
+// solve whole (40 placements, 3 objects: 40 x 41^3 states under `rooms`) and
+// a room no object may be in are fine when `cluster` or `whole` makes the
+// partitions (audit R: `stats`, `compile` and `run` refused them at the
+// world's `rooms`). `check` still checks the world as written.
+TEST(Cli, AConfiguredPartitionerIsNotHeldToTheWorldsOwnPartitions) {
+  semap::test::PluginFolder folder;
+  std::string text = "world big\nroom big\nroom empty\ndoor big -- empty at (9, 0)\n";
+  for (int i = 0; i < 40; ++i)
+    text += "placement p" + std::to_string(i) + " in big at (" + std::to_string(i % 8) + ", " + std::to_string(i / 8) +
+            ")\n";
+  text += "placement shelf in empty at (20, 20)\n";
+  text +=
+      "object a kind mug volume 0.3 l only in big\nobject b kind mug volume 0.3 l only in big\n"
+      "object c kind mug volume 0.3 l only in big\n";
+  text +=
+      "robot { start at p0 }\nsensor { detection 0.9\n reference volume 0.1 l }\nobjective information gain\n"
+      "scenario s { initially a at p1, b at p2, c at p3\n steps 2 }\n";
+  const std::filesystem::path world = folder.dir / "big.world";
+  { std::ofstream(world) << text; }
+  const std::string file = "'" + world.string() + "'";
+  CliRun check = semapCli("check " + file, SEMAP_PLUGIN_DIR);
+  EXPECT_EQ(check.rc, 1) << check.out;
+  EXPECT_THAT(check.out, HasSubstr("partition 'big' has more than 2000000 joint states"));
+  EXPECT_THAT(check.out, HasSubstr("no object may be in partition 'empty'"));
+  CliRun stats = semapCli("stats " + file + " --partitioner cluster", SEMAP_PLUGIN_DIR);
+  if (stats.out.find("no partitioner plugin named 'cluster'") != std::string::npos) GTEST_SKIP() << "no cluster";
+  EXPECT_EQ(stats.rc, 0) << stats.out;  // twelve clusters, the shelf in one of them
+  EXPECT_THAT(stats.out, HasSubstr("12 partitions"));
+  CliRun run = semapCli("--set partitioner.name=cluster --set solver.timeout=0.5 run " + file + " --out '" +
+                            (folder.dir / "run").string() + "' --no-plots --quiet",
+                        SEMAP_PLUGIN_DIR);
+  EXPECT_EQ(run.rc, 0) << run.out;
+  CliRun compiled =
+      semapCli("compile " + file + " --partitioner cluster --emit json --out '" + (folder.dir / "out").string() + "'",
+               SEMAP_PLUGIN_DIR);
+  EXPECT_EQ(compiled.rc, 0) << compiled.out;
+}
+
+// A flag's value outside its range or choices is a usage error (exit 2), the
+// count flags' -1 included: CLI11 read it as 2^64 - 1, which turned the
+// grounding guard off (audit R).
+TEST(Cli, CountFlagsAndCategoriesOutOfRangeAreUsageErrors) {
+  semap::test::PluginFolder folder;
+  const std::string program = (folder.dir / "coin.pl").string();
+  { std::ofstream(program) << "0.5::a.\nquery(a).\n"; }
+  for (const auto& [args, says] : std::vector<std::pair<std::string, std::string>>{
+           {"prob '" + program + "' --max-answers -1", "--max-answers: must be a whole number >= 1"},
+           {"prob '" + program + "' --max-answers 0", "--max-answers: must be a whole number >= 1"},
+           {"prob '" + program + "' --max-answers 99999999999999999999", "must be at most 18446744073709551615"},
+           {"plugins --category foo", "unknown plugin category 'foo'"},
+           {"plugins --category solvers", "did you mean 'solver'?"}}) {
+    CliRun r = semapCli(args, SEMAP_PLUGIN_DIR);
+    EXPECT_EQ(r.rc, 2) << args << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(says)) << args;
+  }
+  EXPECT_EQ(semapCli("prob '" + program + "' --max-answers 100000", SEMAP_PLUGIN_DIR).rc, 0);
 }

@@ -110,6 +110,9 @@ TEST(RunConfig, OverridesWinAndAreChecked) {
   RunConfig o = RunConfig::fromOverrides({"solver.name=fixture", "solver.fail=std"});
   EXPECT_EQ(o.solver.name, "fixture");
   EXPECT_EQ(o.solver.values.getString("fail"), "std");
+  // quotes are optional in --set, a plugin's name included (audit R: '"fixture"' was no plugin)
+  for (const char* quoted : {"solver.name=\"fixture\"", "solver.name='fixture'"})
+    EXPECT_EQ(RunConfig::fromOverrides({quoted, "solver.fail=\"std\""}).solver.name, "fixture") << quoted;
   // toToml writes the effective configuration; the solver and run parts read back the same
   std::string toml = c.toToml();
   EXPECT_THAT(toml, HasSubstr("[inference]\nname = \"exact\"\n"));
@@ -208,6 +211,11 @@ TEST(RunConfig, AKeyOfAnotherPluginNamesItsOwnerAndErrorsFollowTheFile) {
   ASSERT_NE(msg.find("run.toml:2:"), std::string::npos) << msg;
   EXPECT_LT(msg.find("run.toml:2:"), msg.find("run.toml:3:")) << msg;
   EXPECT_LT(msg.find("run.toml:3:"), msg.find("run.toml:5:")) << msg;
+  // an unknown section is found while reading, the values after: still in the file's order (audit R)
+  msg = refusal("[solver]\ntimeout = -1\n[bogus]\nx = 1\n[run]\nruns = 0\n");
+  ASSERT_NE(msg.find("run.toml:3:2: error: unknown section 'bogus'"), std::string::npos) << msg;
+  EXPECT_LT(msg.find("run.toml:2:"), msg.find("run.toml:3:")) << msg;
+  EXPECT_LT(msg.find("run.toml:3:"), msg.find("run.toml:6:")) << msg;
 }
 
 TEST(RunConfig, AZeroTimeoutIsRefusedNotNoLimit) {

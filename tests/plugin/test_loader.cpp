@@ -141,14 +141,14 @@ TEST(Loader, RefusesAFolder) {
 TEST(Loader, RefusesAnOlderAbi) {
   std::string msg = refusal(fixture("old-abi"));
   EXPECT_THAT(msg, HasSubstr("fixture-old-abi.so"));
-  EXPECT_THAT(msg, HasSubstr("built for plugin ABI 0, this kernel has ABI 1"));
+  EXPECT_THAT(msg, HasSubstr("built for plugin ABI 1, this kernel has ABI 2"));
   EXPECT_THAT(msg, HasSubstr("rebuild the plugin"));
 }
 
 TEST(Loader, RefusesANewerAbi) {
   std::string msg = refusal(fixture("new-abi"));
   EXPECT_THAT(msg, HasSubstr("fixture-new-abi.so"));
-  EXPECT_THAT(msg, HasSubstr("built for plugin ABI 2, this kernel has ABI 1"));
+  EXPECT_THAT(msg, HasSubstr("built for plugin ABI 3, this kernel has ABI 2"));
   EXPECT_THAT(msg, HasSubstr("needs a newer semap kernel"));
 }
 
@@ -217,7 +217,7 @@ TEST(Loader, ManifestRoundTripsEveryField) {
   EXPECT_EQ(back.name, "fixture");
   EXPECT_EQ(back.category, Category::Solver);
   EXPECT_EQ(back.version, "1.0");
-  EXPECT_EQ(back.abi, 1u);
+  EXPECT_EQ(back.abi, static_cast<unsigned>(SEMAP_PLUGIN_ABI_VERSION));
   EXPECT_EQ(back.kernelVersion, SEMAP_VERSION_STRING);
   EXPECT_TRUE(back.capabilities.anytime);
   EXPECT_FALSE(back.capabilities.upperBound);

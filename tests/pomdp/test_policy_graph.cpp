@@ -91,7 +91,15 @@ TEST(PolicyGraph, DotNamesTheActionsCommitsAndObservations) {
   EXPECT_NE(text.find("commit_tiger = left"), std::string::npos) << text;
   EXPECT_NE(text.find("commit_tiger = right"), std::string::npos) << text;
   EXPECT_NE(text.find("n0 -> n1 [label=\"tiger-left\\n0.5\"]"), std::string::npos) << text;
+  EXPECT_NE(text.find("\", style=\"bold\"];"), std::string::npos) << text;
   EXPECT_EQ(text.back(), '\n');
+  // a root that is also a leaf (depth 0) has one style attribute, not two (audit R)
+  PolicyGraphOptions leafOnly;
+  leafOnly.maxDepth = 0;
+  std::ostringstream root;
+  writePolicyGraphDot(m, buildPolicyGraph(m, thresholdPolicy(), m.initialBelief, leafOnly), root);
+  EXPECT_NE(root.str().find("\", style=\"bold,dashed\"];"), std::string::npos) << root.str();
+  EXPECT_EQ(root.str().find("style", root.str().find("style") + 1), std::string::npos) << root.str();
 }
 
 TEST(PolicyGraph, APolicyForAnotherModelIsRefused) {

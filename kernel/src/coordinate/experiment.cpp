@@ -51,6 +51,7 @@ world::WorldModel loadChecked(const std::string& path, const ExperimentOptions& 
   dsl::LoadOptions load;
   load.scenario = options.scenario;
   load.sensorErrorFactor = options.errorFactor;
+  load.partitionsReplaced = options.config.partitionerNamed();
   world::WorldModel w = dsl::loadWorld(path, sink, load);
   if (sink.hasErrors()) throw InputError(sink.renderToString());
   if (!w.scenario && options.requireScenario)
@@ -348,6 +349,9 @@ PreparedWorld prepareWorld(const std::string& worldPath, const ExperimentOptions
   if (options.adjustWorld) options.adjustWorld(w);
   const auto files = w.files.empty() ? std::vector<std::string>{worldPath} : w.files;
   for (const auto& f : files) prepared.inputHashes.push_back(f + ": " + fingerprint(readText(f)));
+  // the run configuration's file is read too (its effective content is the manifest's `config`)
+  if (std::error_code ec; !options.config.source.empty() && fs::is_regular_file(options.config.source, ec))
+    prepared.inputHashes.push_back(options.config.source + ": " + fingerprint(readText(options.config.source)));
 
   // The run configuration's partitioner wins over the world's only when it was set (--config/--set).
   const std::vector<world::Partition> parts = compile::makePartitions(w, options.config.partitioner);

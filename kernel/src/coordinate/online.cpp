@@ -162,7 +162,7 @@ StreamEnvironment::Answer StreamEnvironment::ask(const nlohmann::json& question,
                      " it answers (" + std::to_string(id) + ")");
   if (!a.json.is_object() || !a.json.contains(field))
     throw InputError(a.where + "the answer to a " + type + " needs \"" + field + "\", got " + excerpt(text));
-  answered_ = id;  // its fields are checked by the caller; one it refuses ends the run
+  a.id = id;  // answered_ once the caller has taken its fields: one it refuses ends the run unanswered
   return a;
 }
 
@@ -170,6 +170,7 @@ bool StreamEnvironment::askOk(const nlohmann::json& request, std::string* where)
   const Answer a = ask(request, "ok");
   if (!a.json.at("ok").is_boolean())
     throw InputError(a.where + "\"ok\" must be true or false, got " + excerpt(a.json.at("ok").dump()));
+  answered_ = a.id;
   if (where) *where = a.where;
   return a.json.at("ok").get<bool>();
 }
@@ -204,6 +205,7 @@ std::vector<bool> StreamEnvironment::look(const std::vector<int>& objects) {
       throw InputError(a.where + "\"seen\" needs true or false for '" + n + "'");
     out.push_back(seen.at(n).get<bool>());
   }
+  answered_ = a.id;
   return out;
 }
 
@@ -398,11 +400,11 @@ OnlineResult runOnline(const std::string& worldPath, const ExperimentOptions& op
     }
     result.reason = settings.task && loop.trace().taskCompleted ? "task_completed" : "steps";
   } catch (const StreamClosed& e) {
-    log::info("{}; the run ends at step {}", e.what(), loop.step());
+    log::info("{}; the run ends during step {}", e.what(), loop.step());
     result.closed = !robot.outputClosed();
     result.reason = robot.outputClosed() ? "output_closed" : "input_closed";
   } catch (const Interrupted& e) {
-    log::warn("{}; the run ends at step {}", e.what(), loop.step());
+    log::warn("{}; the run ends during step {}", e.what(), loop.step());
     result.interrupted = true;
     result.reason = "interrupted";
   } catch (const Error& e) {  // a bad answer, a timeout, a failed step: in the done line and the record, then thrown

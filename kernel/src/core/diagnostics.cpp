@@ -72,6 +72,26 @@ void DiagnosticSink::warning(SourceLocation loc, std::string message, std::strin
 void DiagnosticSink::note(SourceLocation loc, std::string message) {
   report({Severity::Note, std::move(loc), std::move(message), {}});
 }
+void DiagnosticSink::sortByLocation(const std::string& file) {
+  // groups: a diagnostic and the notes after it
+  std::vector<std::pair<size_t, size_t>> groups;  // [begin, end)
+  for (size_t i = 0; i < diagnostics_.size(); ++i)
+    if (groups.empty() || diagnostics_[i].severity != Severity::Note)
+      groups.emplace_back(i, i + 1);
+    else
+      groups.back().second = i + 1;
+  auto key = [&](const std::pair<size_t, size_t>& g) {
+    const SourceLocation& l = diagnostics_[g.first].location;
+    return l.file == file ? std::make_tuple(0, l.line, l.column) : std::make_tuple(1, 0, 0);
+  };
+  std::stable_sort(groups.begin(), groups.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); });
+  std::vector<Diagnostic> sorted;
+  sorted.reserve(diagnostics_.size());
+  for (const auto& [begin, end] : groups)
+    for (size_t i = begin; i < end; ++i) sorted.push_back(std::move(diagnostics_[i]));
+  diagnostics_ = std::move(sorted);
+}
+
 void DiagnosticSink::addSource(std::shared_ptr<const SourceBuffer> source) {
   if (source) sources_.push_back(std::move(source));
 }

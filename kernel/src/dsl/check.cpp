@@ -979,6 +979,7 @@ class Checker {
       return;
     }
     if (sink_.hasErrors()) return;  // the partitions may not be known
+    if (options_.partitionsReplaced) return;  // the run configuration's partitioner makes them
     std::vector<world::Partition> parts = w_.partitions;
     if (parts.empty() && w_.partitioner == "rooms") {
       parts = world::partitionByRooms(w_);

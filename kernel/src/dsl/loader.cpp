@@ -4,6 +4,10 @@
 
 #include "semap/dsl/loader.hpp"
 
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -66,6 +70,17 @@ class Loader {
           return;
         }
       }
+      // a name the system refuses to follow (a loop of symbolic links, a name
+      // too long, no permission): its own reason, as consult/1 says it
+      for (const auto& c : candidates) {
+        struct stat st {};
+        if (::stat(c.c_str(), &st) != 0 && errno != ENOENT && errno != ENOTDIR) {
+          sink_.error(imp.loc, "cannot read imported file \"" + imp.path + "\": " + std::strerror(errno),
+                      "looked for " + c.lexically_normal().string());
+          syntaxErrors_ = true;
+          return;
+        }
+      }
       std::string hint = "looked for " + candidates.front().lexically_normal().string();
       // a near miss in the same folder
       std::error_code ec;
@@ -77,7 +92,8 @@ class Loader {
         for (const auto& e : fs::directory_iterator(folder, ec))
           if (e.path().extension() == ".world") siblings.push_back(e.path().filename().string());
       std::string guess = closestMatch(wanted.filename().string(), siblings);
-      if (!guess.empty()) hint = "did you mean '" + (fs::path(imp.path).parent_path() / guess).string() + "'?";
+      if (!guess.empty() && guess != wanted.filename().string())
+        hint = "did you mean '" + (fs::path(imp.path).parent_path() / guess).string() + "'?";
       sink_.error(imp.loc, "cannot find imported file \"" + imp.path + "\"", hint);
       syntaxErrors_ = true;  // the world is incomplete: skip the whole-house checks
       return;

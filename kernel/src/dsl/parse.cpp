@@ -296,6 +296,35 @@ class WorldErrorStrategy : public antlr4::DefaultErrorStrategy {
     while (!stops(tokens->LA(1))) parser->consume();
   }
 
+  /// A keyword where a name is expected (`room door`), followed by what may
+  /// follow the name: the keyword is reported and taken as the (broken)
+  /// name, so the statement ends there. ANTLR's own recovery conjured a
+  /// missing name and read the keyword as the start of the next statement
+  /// (`door room kitchen {`), which gave three more errors on the correct
+  /// line after it (audit R). A keyword whose next token does not fit
+  /// (`placement p in` + newline + `object mug ...`: a name forgotten) is
+  /// left to ANTLR, which reads the next statement whole.
+  antlr4::Token* recoverInline(antlr4::Parser* parser) override {
+    antlr4::TokenStream* tokens = parser->getTokenStream();
+    antlr4::Token* current = parser->getCurrentToken();
+    const std::string literal = parser->getVocabulary().getLiteralName(current->getType());
+    const bool wordKeyword = literal.size() > 2 && std::isalpha(static_cast<unsigned char>(literal[1]));
+    if (wordKeyword && parser->getExpectedTokens().contains(static_cast<size_t>(P::ID))) {
+      const antlr4::atn::ATN& atn = parser->getATN();
+      antlr4::atn::ATNState* state = atn.states[parser->getState()];
+      if (!state->transitions.empty()) {
+        const antlr4::misc::IntervalSet after = atn.nextTokens(state->transitions[0]->target, parser->getContext());
+        if (after.contains(tokens->LA(2))) {
+          antlr4::InputMismatchException e(parser);
+          reportError(parser, e);  // the listener says "'door' is a keyword ..."
+          parser->consume();       // an error node in the statement: it is broken, the rest is not
+          return current;
+        }
+      }
+    }
+    return DefaultErrorStrategy::recoverInline(parser);
+  }
+
  private:
   static bool insideBlock(P::RoomDeclContext* room) {
     bool open = false;

@@ -310,7 +310,7 @@ LearningResult learnParameters(Program& program, const std::vector<Example>& exa
                        " (InconsistentEvidenceError)");
         throw LogicError("InconsistentEvidenceError", sink.renderMessage());
       }
-      score += std::log(r.evidenceProbability);
+      score += r.logEvidence();  // finite below the double range of P(example)
       if (!update) continue;
       for (int inst : cone[e]) {
         const Instance& in = instances[static_cast<size_t>(inst)];

@@ -773,14 +773,15 @@ bool isUtilityRule(const TermStore& st, const Clause& clause) {
 }
 }  // namespace
 
-bool Program::hasUtilityRules() const {
+std::vector<SourceLocation> Program::utilityRules() const {
+  std::vector<SourceLocation> out;
   const auto it = impl_->db.predicates.find(predicateKey(impl_->store.symbol("utility"), 2));
-  if (it == impl_->db.predicates.end()) return false;
+  if (it == impl_->db.predicates.end()) return out;
   for (uint32_t c : it->second.clauses) {
     const Clause& clause = impl_->db.clauses[c];
-    if (!clause.library && isUtilityRule(impl_->store, clause)) return true;
+    if (!clause.library && isUtilityRule(impl_->store, clause)) out.push_back(clause.location);
   }
-  return false;
+  return out;
 }
 
 std::vector<Program::Utility> Program::utilities() const {

@@ -2,9 +2,9 @@
 // forwards every virtual call inside try/catch and checks the results
 // against the interface's contract.
 #include <boost/core/demangle.hpp>
-
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <new>
 #include <set>
 #include <sstream>
@@ -247,6 +247,7 @@ class GuardedInference final : public GuardedBase<InferenceBackend>,
         throw PluginError(name_, "marginals() returned P(" + m.query + ") = " + std::to_string(m.probability));
       m.probability = std::clamp(m.probability, 0.0, 1.0);
     }
+    checkEvidenceProbability(r);
     return r;
   }
   void setProbabilities(const std::vector<logic::ProbabilityUpdate>& updates) override {
@@ -287,6 +288,22 @@ class GuardedInference final : public GuardedBase<InferenceBackend>,
   }
 
  private:
+  // P(e) in [0, 1], ln P(e) <= 0 and, where P(e) is a normal double, the
+  // same number; a backend that gives only P(e) gets its logarithm
+  void checkEvidenceProbability(InferenceResult& r) const {
+    const double p = r.evidenceProbability;
+    if (!std::isfinite(p) || p < 0 || p > 1 + 1e-9)
+      throw PluginError(name_, "marginals() returned P(evidence) = " + formatBound(p));
+    if (std::isnan(r.logEvidenceProbability)) r.logEvidenceProbability = std::log(p);
+    const double l = r.logEvidenceProbability;
+    const bool agree = p < std::numeric_limits<double>::min() ? l < std::log(std::numeric_limits<double>::min()) + 1e-6
+                                                              : std::abs(l - std::log(p)) <= 1e-9 * std::max(1.0, -l);
+    if (std::isnan(l) || l > 1e-9 || !agree)
+      throw PluginError(name_, "marginals() returned ln P(evidence) = " + formatBound(l) +
+                                   " with P(evidence) = " + formatBound(p) + "; they must be the same number");
+    r.evidenceProbability = std::min(p, 1.0);
+  }
+
   size_t queries_ = 0;
   size_t facts_ = 0;
   size_t programEvidence_ = 0;

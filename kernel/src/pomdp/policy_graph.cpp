@@ -137,8 +137,10 @@ void writePolicyGraphDot(const Model& model, const PolicyGraph& graph, std::ostr
       label += "\\n" + escape(model.stateNames[static_cast<size_t>(states[k])]) + " " + number(n.belief[states[k]], 3);
     if (states.size() > 3) label += "\\n(" + std::to_string(states.size() - 3) + " more states)";
     out << "  n" << i << " [label=\"" << label << "\"";
-    if (i == 0) out << ", style=bold";
-    if (!n.expanded) out << ", style=dashed";
+    // the root bold, a leaf dashed: one style attribute, both when both
+    if (i == 0 || !n.expanded)
+      out << ", style=\"" << (i == 0 ? "bold" : "") << (i == 0 && !n.expanded ? "," : "")
+          << (n.expanded ? "" : "dashed") << "\"";
     out << "];\n";
   }
   for (const PolicyGraphEdge& e : graph.edges)

@@ -70,11 +70,13 @@ nlohmann::json partitionJson(const compile::CompiledPartition& p, const world::W
 }
 
 int runCompile(const CompileOptions& o, const GlobalOptions& options) {
-  world::WorldModel world = dsl::loadWorldOrThrow(o.file);
   PluginChoices flags;
   flags.inference = o.inference;
   flags.partitioner = o.partitioner;
   RunConfig config = runConfigFor(options.configFile, options.overrides, flags);
+  dsl::LoadOptions load;
+  load.partitionsReplaced = config.partitionerNamed();
+  world::WorldModel world = dsl::loadWorldOrThrow(o.file, load);
   auto parts = compile::makePartitions(world, config.partitioner);  // as `semap run` makes them
   auto backend = config.makeInferenceBackend();
   if (!backend->capabilities().exact) announceSeed(options);
@@ -127,10 +129,13 @@ int runCompile(const CompileOptions& o, const GlobalOptions& options) {
 }
 
 int runStats(const CompileOptions& o, const GlobalOptions& options) {
-  world::WorldModel world = dsl::loadWorldOrThrow(o.file);
   PluginChoices flags;
   flags.partitioner = o.partitioner;
-  auto parts = compile::makePartitions(world, runConfigFor(options.configFile, options.overrides, flags).partitioner);
+  const RunConfig config = runConfigFor(options.configFile, options.overrides, flags);
+  dsl::LoadOptions load;
+  load.partitionsReplaced = config.partitionerNamed();
+  world::WorldModel world = dsl::loadWorldOrThrow(o.file, load);
+  auto parts = compile::makePartitions(world, config.partitioner);
   world::Partition whole{"whole", {}, {}};
   for (size_t q = 0; q < world.placements.size(); ++q) whole.placements.push_back(static_cast<int>(q));
   std::vector<compile::PartitionSize> sizes;

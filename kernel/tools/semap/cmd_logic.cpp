@@ -158,18 +158,38 @@ void printSamples(const ProbOptions& po, const GlobalOptions& options, const log
 
 // P(evidence) = 0 from the backend: said at the program's evidence clauses,
 // as ProbLog2's InconsistentEvidenceError (the backend knows literals, not lines)
-[[noreturn]] void sayWhereTheEvidenceIs(const logic::Program& program, const ImpossibleEvidence& e) {
+// `e` (evidence of probability 0, or too unlikely for a sampler to meet) at
+// the program's evidence clauses: the first one whose predicate the message
+// names ("evidence(calls(mary),true)"), or the first, with notes at the rest.
+template <class E>
+[[noreturn]] void sayWhereTheEvidenceIs(const logic::Program& program, const E& e, const std::string& errorName) {
   std::vector<logic::Program::Mention> evidence;
   for (const auto& m : program.mentions())
     if (m.directive == "evidence") evidence.push_back(m);
   if (evidence.empty()) throw e;  // evidence passed in another way: nothing to point at
+  const std::string what = e.what();
+  size_t first = 0;
+  for (size_t i = 0; i < evidence.size(); ++i) {
+    const std::string named = "evidence(" + evidence[i].name;
+    const size_t at = what.find(named);
+    const char next = at == std::string::npos || at + named.size() >= what.size() ? '\0' : what[at + named.size()];
+    if (next == '(' || next == ',') {
+      first = i;
+      break;
+    }
+  }
   DiagnosticSink sink;
   std::set<std::string> files;
   for (const auto& m : evidence)
     if (files.insert(m.location.file).second) sink.addSourceIfReadable(m.location.file);
-  sink.error(evidence.front().location, std::string(e.what()) + " (InconsistentEvidenceError)");
-  for (size_t i = 1; i < evidence.size(); ++i) sink.note(evidence[i].location, "evidence given here");
-  throw logic::LogicError("InconsistentEvidenceError", sink.renderMessage());
+  sink.error(evidence[first].location, what + " (" + errorName + ")");
+  constexpr size_t kMostNotes = 8;
+  size_t notes = 0;
+  for (size_t i = 0; i < evidence.size(); ++i)
+    if (i != first && notes++ < kMostNotes) sink.note(evidence[i].location, "evidence given here");
+  if (notes > kMostNotes)
+    sink.note(evidence[first].location, std::to_string(notes - kMostNotes) + " more evidence clauses");
+  throw logic::LogicError(errorName, sink.renderMessage());
 }
 
 // The utilities of a DTProbLog program: its utility(Atom, Value) facts and,
@@ -180,9 +200,19 @@ void printSamples(const ProbOptions& po, const GlobalOptions& options, const log
 std::vector<logic::Program::Utility> decisionUtilities(const ProbOptions& po, logic::Program& program,
                                                        const logic::GroundingOptions& grounding) {
   std::vector<logic::Program::Utility> facts = program.utilities();  // checks the facts' form
-  if (!program.hasUtilityRules()) return facts;
+  const std::vector<SourceLocation> rules = program.utilityRules();
+  if (rules.empty()) return facts;
   program.addQuery("utility(Atom, Value)");
   const logic::GroundProgram answers = program.ground(grounding);
+  // an answer's error points at its rule: the one there is, or the list
+  auto where = [&] {
+    if (rules.size() == 1) return rules[0].str() + ": error: --dt:";
+    std::string list;
+    for (size_t i = 0; i < rules.size() && i < 4; ++i)
+      list += (i ? ", " : "") + std::to_string(rules[i].line) + ":" + std::to_string(rules[i].column);
+    if (rules.size() > 4) list += " and " + std::to_string(rules.size() - 4) + " more";
+    return po.file + ": error: --dt (from one of the utility rules at " + list + "):";
+  };
   std::vector<logic::Program::Utility> out;
   const std::string prefix = "utility(";
   for (const auto& q : answers.queries) {
@@ -195,19 +225,19 @@ std::vector<logic::Program::Utility> decisionUtilities(const ProbOptions& po, lo
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
     if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v))
-      throw logic::LogicError(
-          "InvalidValue", po.file + ": --dt: the utility " + q.name + " has no number for its value (InvalidValue)");
+      throw logic::LogicError("InvalidValue",
+                              where() + " the utility " + q.name + " has no number for its value (InvalidValue)");
     // the atom must be callable: not a number, a string or a variable (as ProbLog prints them)
     std::strtod(atom.c_str(), &end);
     const bool number = !atom.empty() && end == atom.c_str() + atom.size();
     if (atom.empty() || number || atom.front() == '"' || atom.front() == '_' ||
         std::isupper(static_cast<unsigned char>(atom.front())))
-      throw logic::LogicError("InvalidValue", po.file + ": --dt: the utility " + q.name +
+      throw logic::LogicError("InvalidValue", where() + " the utility " + q.name +
                                                   " does not score an atom: utility(Atom, Value) needs a "
                                                   "callable Atom (InvalidValue)");
     if (q.literal != logic::GroundProgram::trueLiteral())
       throw logic::LogicError("InvalidValue",
-                              po.file + ": --dt: the utility " + q.name +
+                              where() + " the utility " + q.name +
                                   " does not hold for certain: a utility rule's body must be certain; put a "
                                   "probabilistic condition in the atom instead, e.g. utility(dry_and_warm, 20) "
                                   "with dry_and_warm :- dry, warm. (InvalidValue)");
@@ -271,6 +301,12 @@ void printDecisions(const ProbOptions& po, const logic::Program& program,
     double eu = 0;
     for (size_t u = 0; u < utilities.size(); ++u)
       if (query[u] >= 0) eu += utilities[u].value * r.marginals[static_cast<size_t>(query[u])].probability;
+    // each utility is finite; their sum need not be (1e308 twice): refused,
+    // not printed as SCORE: inf or taken for impossible evidence (nan)
+    if (!std::isfinite(eu))
+      throw ModelError(po.file + ": --dt: the expected utility of an assignment is " +
+                       (std::isnan(eu) ? "nan" : "inf") +
+                       ": the utilities sum past the double range (about 1.8e308); scale them down");
     return eu;
   };
   std::vector<char> best(names.size(), 0);
@@ -465,7 +501,6 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
     std::cout << program.toProblog();
     return;
   }
-  if (po.maxAnswers == 0) throw InputError("--max-answers must be positive");
   logic::GroundingOptions grounding;
   grounding.maxAnswers = po.maxAnswers;
   std::vector<logic::Program::Utility> utilities;
@@ -511,7 +546,7 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
     try {
       printDecisions(po, program, utilities, gp, *backend);
     } catch (const ImpossibleEvidence& e) {
-      sayWhereTheEvidenceIs(program, e);
+      sayWhereTheEvidenceIs(program, e, "InconsistentEvidenceError");
     }
     if (po.stats) printGroundingStats();
     return;
@@ -520,7 +555,7 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
     try {
       printExplanation(po, backendName, gp, *backend);
     } catch (const ImpossibleEvidence& e) {
-      sayWhereTheEvidenceIs(program, e);
+      sayWhereTheEvidenceIs(program, e, "InconsistentEvidenceError");
     }
     if (po.stats) printGroundingStats();
     return;
@@ -534,7 +569,9 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
   try {
     r = logic::evaluate(gp, *backend);
   } catch (const ImpossibleEvidence& e) {
-    sayWhereTheEvidenceIs(program, e);
+    sayWhereTheEvidenceIs(program, e, "InconsistentEvidenceError");
+  } catch (const PrecisionError& e) {
+    sayWhereTheEvidenceIs(program, e, "PrecisionError");
   }
   if (po.json) {
     nlohmann::json j;
@@ -550,6 +587,7 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
     if (!exact) {
       j["effective_sample_size"] = r.samples;
       j["evidence_probability"] = r.evidenceProbability;
+      j["log_evidence_probability"] = r.logEvidence();  // finite where P(e) reads 0
       j["seed"] = options.seed;
     }
     printJson(j);
@@ -567,7 +605,9 @@ void runProb(const ProbOptions& po, const GlobalOptions& options) {
   }
   if (po.stats) {
     printGroundingStats();
-    if (!exact) std::cerr << "sampling: effective sample size " << r.samples << ", P(evidence) " << r.evidenceProbability << "\n";
+    if (!exact)
+      std::cerr << "sampling: effective sample size " << r.samples << ", P(evidence) " << r.evidenceProbability
+                << " (ln " << r.logEvidence() << ")\n";
     printInferenceStats(backendName, *backend);
   }
 }
@@ -635,6 +675,7 @@ void registerLogicCommands(CLI::App& app, GlobalOptions& options) {
                 "the effective sample size");
   cmd->add_option("--max-answers", po->maxAnswers,
                   "stop grounding with an error after this many derived atoms (guards programs with infinitely many)")
+      ->check(wholeNumber(1))
       ->capture_default_str();
   cmd->callback([po, &options]() { runProb(*po, options); });
 }

@@ -122,7 +122,17 @@ void registerPluginCommands(CLI::App& app, GlobalOptions& options) {
     bool asJson = false, check = false, showPath = false;
   };
   auto flags = std::make_shared<Flags>();
-  plugins->add_option("--category", flags->category, "only this category: solver, inference or partitioner");
+  plugins->add_option("--category", flags->category, "only this category: solver, inference or partitioner")
+      ->check(CLI::Validator(
+          [](std::string& text) {  // a value outside a flag's choices is a usage error (exit 2)
+            try {
+              (void)parseCategory(text);
+              return std::string();
+            } catch (const InputError& e) {
+              return std::string(e.what());
+            }
+          },
+          "CATEGORY"));
   plugins->add_flag("--json", flags->asJson, "print the manifests as one JSON array");
   plugins->add_flag("--check", flags->check, "also load every plugin and report whether the kernel accepts it");
   plugins->add_flag("--path", flags->showPath, "print the plugin search path first");

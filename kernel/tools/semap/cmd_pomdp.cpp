@@ -327,6 +327,7 @@ void registerPomdpCommands(CLI::App& app, GlobalOptions& options) {
       ->add_option("--min-prob", graphArgs->graph.minProbability, "observations less likely than this are not followed")
       ->capture_default_str();
   graph->add_option("--max-nodes", graphArgs->graph.maxNodes, "stop adding beliefs past this many")
+      ->check(wholeNumber(1))
       ->capture_default_str();
   graph->add_option("-o,--output", graphArgs->output, "write the dot text to this file (default: stdout)");
   graph->callback([graphArgs] { runGraph(*graphArgs); });

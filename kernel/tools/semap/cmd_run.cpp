@@ -64,11 +64,12 @@ std::vector<double> parseList(const std::string& text) {
 }
 
 /// The root seed: --seed, else the scenario's own `seed` (noted in `from`), else the fixed default (kDefaultSeed).
-uint64_t chooseSeed(const GlobalOptions& global, const RunOptions& run, std::string& from) {
+uint64_t chooseSeed(const GlobalOptions& global, const RunOptions& run, const RunConfig& config, std::string& from) {
   if (global.seedGiven) return global.seed;
   DiagnosticSink sink;
   dsl::LoadOptions load;
   load.scenario = run.scenario;
+  load.partitionsReplaced = config.partitionerNamed();
   const auto w = dsl::loadWorld(run.world, sink, load);
   if (sink.hasErrors()) throw InputError(sink.renderToString());
   if (w.scenario && w.scenario->seedGiven) {
@@ -117,7 +118,8 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
   cmd->add_option("--update", run->update, "global belief update: program (inference with evidence) or lift (Eq. 13)")
       ->check(CLI::IsMember({"program", "lift"}))
       ->capture_default_str();
-  cmd->add_option("--resume", run->resume, "continue from a checkpoint.json (same world, config and seed)");
+  cmd->add_option("--resume", run->resume, "continue from a checkpoint.json (same world, config and seed)")
+      ->check(inputFile());
   cmd->add_option("--policies", run->policies,
                   "reuse the policies of a policies.json where model, solver and parameters match")
       ->check(inputFile());
@@ -129,8 +131,19 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
   cmd->add_flag("--overwrite", run->overwrite, "write into an --out folder that already holds a run");
   cmd->add_flag("--no-plots", run->noPlots, "do not draw plots");
   cmd->add_flag("--quiet", run->quiet, "no summary on stdout");
-  auto* sweep = cmd->add_option("--sweep-error", run->sweep,
-                                "robustness sweep: comma-separated error factors, e.g. 1,1.5,2,3");
+  auto* sweep =
+      cmd->add_option("--sweep-error", run->sweep,
+                      "robustness sweep: comma-separated error factors, e.g. 1,1.5,2,3 (each as --error-factor)")
+          ->check(CLI::Validator(
+              [](std::string& text) {  // each factor as --error-factor takes it: a usage error (exit 2)
+                std::stringstream s(text);
+                for (std::string item; std::getline(s, item, ',');) {
+                  const std::string why = finiteNonNegative(1e12)(item);
+                  if (!why.empty()) return why;
+                }
+                return std::string();
+              },
+              "E1,E2,..."));
   auto* vary = cmd->add_option("--vary", run->vary,
                                "sensitivity sweep: PARAM=V1,V2,... with PARAM one of decay, false_positive, detection, "
                                "reference_volume (litres), commit_reward, move_cost, budget");
@@ -160,7 +173,7 @@ void registerRunCommands(CLI::App& app, GlobalOptions& options) {
     o.plots = !run->noPlots;
     o.quiet = run->quiet;
     GlobalOptions chosen = options;
-    chosen.seed = chooseSeed(options, *run, chosen.seedFrom);
+    chosen.seed = chooseSeed(options, *run, o.config, chosen.seedFrom);
     o.seed = chosen.seed;
     if (!run->quiet) announceSeed(chosen);  // the manifest records it; --quiet runs are scripted
     const int sweepSeeds = run->seeds > 0 ? run->seeds : static_cast<int>(o.config.run.getInt("runs"));
@@ -327,7 +340,7 @@ void registerOnlineCommand(CLI::App& app, GlobalOptions& options) {
                       : result.reason == "interrupted"    ? " (stopped by a signal)"
                       : result.reason == "task_completed" ? " (the task is done)"
                                                           : "";
-    std::cerr << "online: ended at step " << result.steps << why
+    std::cerr << "online: ended after step " << result.steps << " (the last complete one)" << why
               << (result.outDir.empty() ? "" : "; its record is in " + result.outDir) << "\n";
     if (result.interrupted) options.exitStatus = 128 + (stopSignal ? static_cast<int>(stopSignal) : SIGINT);
   });

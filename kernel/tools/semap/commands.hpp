@@ -57,6 +57,10 @@ inline CLI::Validator finiteNonNegative(double most = HUGE_VAL) {
 /// symbolic links: its own reason) is a usage error (exit 2). CLI::ExistingFile
 /// said "File does not exist" for all of them.
 CLI::Validator inputFile();
+/// A count flag (an unsigned option): a whole number from `least` to 2^64 - 1,
+/// written as digits (CLI11 would wrap -1 to 2^64 - 1, which turned a guard
+/// such as --max-answers off).
+CLI::Validator wholeNumber(uint64_t least);
 
 /// Prints "seed: N" to stderr: every run says its root seed.
 void announceSeed(const GlobalOptions& options);

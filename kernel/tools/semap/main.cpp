@@ -39,6 +39,19 @@ CLI::Validator inputFile() {
       "FILE");
 }
 
+CLI::Validator wholeNumber(uint64_t least) {
+  return CLI::Validator(
+      [least](std::string& text) {
+        const std::string what = "must be a whole number >= " + std::to_string(least);
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return what;
+        errno = 0;
+        const unsigned long long v = std::strtoull(text.c_str(), nullptr, 10);
+        if (errno == ERANGE) return std::string("must be at most 18446744073709551615 (2^64 - 1)");
+        return v < least ? what : std::string();
+      },
+      "");
+}
+
 void announceSeed(const GlobalOptions& options) {
   std::cerr << "seed: " << options.seed
             << (options.seedGiven ? ""
@@ -74,19 +87,15 @@ int main(int argc, char** argv) {
   app.add_option("--threads", options.threads, "worker threads (0 = all cores, 1 = serial)")
       ->check(CLI::Range(0, 4096))
       ->capture_default_str();
-  auto* seedOption = app.add_option("--seed", options.seed,
-                                    "root random seed, printed in every run (default " +
-                                        std::to_string(cli::kDefaultSeed) + ")")
-                        ->check(CLI::Validator(
-                            [](std::string& text) {  // CLI11 would wrap -1 to 2^64 - 1 and cap 2^70
-                              const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
-                              if (!digits) return std::string("the seed must be a whole number >= 0");
-                              errno = 0;
-                              (void)std::strtoull(text.c_str(), nullptr, 10);
-                              return errno == ERANGE ? std::string("the seed must be at most 18446744073709551615 (2^64 - 1)")
-                                                     : std::string();
-                            },
-                            ""));
+  auto* seedOption =
+      app.add_option("--seed", options.seed,
+                     "root random seed, printed in every run (default " + std::to_string(cli::kDefaultSeed) + ")")
+          ->check(CLI::Validator(
+              [](std::string& text) {  // CLI11 would wrap -1 to 2^64 - 1 and cap 2^70
+                const std::string why = cli::wholeNumber(0)(text);
+                return why.empty() ? why : "the seed " + why;
+              },
+              ""));
   app.add_option("--config", options.configFile, "run configuration (TOML)")->check(cli::inputFile());
   app.add_option("--set", options.overrides, "override a config value: key=value (repeatable)");
   app.parse_complete_callback([&] {

@@ -122,6 +122,7 @@ class StreamEnvironment : public Environment {
   struct Answer {
     nlohmann::json json;
     std::string where;  ///< "<stdin>:12: ", for messages about it
+    int64_t id = 0;     ///< the request's; the caller marks it answered once its fields are taken
   };
   StreamEnvironment(const world::WorldModel& world, std::unique_ptr<AnswerSource> owned, AnswerSource* in,
                     std::ostream& out, std::string inName, double answerTimeout);

@@ -87,6 +87,11 @@ class DiagnosticSink {
   std::string renderMessage() const;
   /// Throws InputError carrying the rendered diagnostics if any error was reported.
   void throwIfErrors() const;
+  /// Puts the diagnostics located in `file` in the file's order (line, then
+  /// column), ahead of the others, which keep their order; a note stays
+  /// with the diagnostic it follows. For a reader whose checks run in
+  /// passes (the run configuration: its sections, then its values).
+  void sortByLocation(const std::string& file);
 
  private:
   std::vector<Diagnostic> diagnostics_;

@@ -43,6 +43,10 @@ struct LoadOptions {
   std::optional<double> sensorErrorFactor;
   /// Folders searched for an import after the importing file's own folder.
   std::vector<std::string> importPath;
+  /// The run configuration names a partitioner, which replaces the world's
+  /// own partitions: these are not checked (a room too big to solve whole is
+  /// why one names `cluster`); the compiler checks the plugin's instead.
+  bool partitionsReplaced = false;
 };
 
 /// Reads, parses and checks the world file `path` and its imports. Errors go to

@@ -166,7 +166,10 @@ class Program {
   /// it: their answers need a grounding (semap prob --dt grounds them).
   std::vector<Utility> utilities() const;
   /// Whether the program has utility rules.
-  bool hasUtilityRules() const;
+  bool hasUtilityRules() const { return !utilityRules().empty(); }
+  /// Where each utility rule of the program is, in the order read (what an
+  /// error in one of their answers can point to).
+  std::vector<SourceLocation> utilityRules() const;
 
   /// ProbLog2's lfi: a learnable probability, one per `t(...)` annotation
   /// (`t(_)::a.`, `t(0.3)::b; t(_)::c :- d.`), shared by every grounding of

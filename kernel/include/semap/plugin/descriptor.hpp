@@ -11,8 +11,9 @@
 #include "semap/plugin/plugin.hpp"
 
 /// Bumped whenever the descriptor layout or any category interface changes
-/// incompatibly. The loader refuses plugins with any other number.
-#define SEMAP_PLUGIN_ABI_VERSION 1
+/// incompatibly. The loader refuses plugins with any other number. 2
+/// (2026-12-25): InferenceResult::logEvidenceProbability.
+#define SEMAP_PLUGIN_ABI_VERSION 2
 
 #define SEMAP_PLUGIN_STR2(x) #x
 #define SEMAP_PLUGIN_STR(x) SEMAP_PLUGIN_STR2(x)

@@ -2,6 +2,8 @@
 /// @file The InferenceBackend category: marginals of a ground probabilistic
 /// logic program.
 
+#include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,8 +23,19 @@ struct Marginal {
 /// Result of one inference call.
 struct InferenceResult {
   std::vector<Marginal> marginals;   ///< in the order of the program's queries
-  double evidenceProbability = 1.0;  ///< P(e) (estimated for sampling)
+  double evidenceProbability = 1.0;  ///< P(e) (estimated for sampling); 0 where P(e) is below the double range
   size_t samples = 0;                ///< sampling: samples drawn (accepted weight for rejection)
+  /// ln P(e), finite however small P(e) is (a thousand observations of 1/2
+  /// are 2^-1000, past what a double holds). A backend that leaves it NaN
+  /// gets ln(evidenceProbability) from the kernel's guard, which refuses one
+  /// that disagrees with evidenceProbability where that is a normal double.
+  double logEvidenceProbability = std::numeric_limits<double>::quiet_NaN();
+
+  /// ln P(e): logEvidenceProbability, or ln(evidenceProbability) where a
+  /// backend outside the guard left it unset.
+  double logEvidence() const {
+    return std::isnan(logEvidenceProbability) ? std::log(evidenceProbability) : logEvidenceProbability;
+  }
 };
 
 /// The inference plugin category (see docs/plugin-guide.md).
