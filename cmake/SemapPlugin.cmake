@@ -1,4 +1,8 @@
-# semap_add_plugin(<target> CATEGORY <solver|inference|partitioner> SOURCES ...)
+# semap_add_plugin(<target> CATEGORY <solver|inference|partitioner> [NAME <name>] SOURCES ...)
+#
+# NAME (default: the target) is the plugin's name, as its SEMAP_EXPORT_PLUGIN
+# says it, and its file's: libsemap-<name>.so. semap-manifest refuses a
+# plugin whose descriptor gives another name or category.
 #
 # Declares a semap plugin: a shared library with hidden visibility that links
 # the kernel, lands in the plugin folder of the build tree (or of an install),
@@ -11,6 +15,10 @@ function(semap_add_plugin target)
   cmake_parse_arguments(P "NO_INSTALL" "CATEGORY;NAME;OUTPUT_DIRECTORY" "SOURCES" ${ARGN})
   if(NOT P_CATEGORY)
     message(FATAL_ERROR "semap_add_plugin(${target}): CATEGORY is required")
+  endif()
+  if(NOT P_CATEGORY MATCHES "^(solver|inference|partitioner)$")
+    message(FATAL_ERROR "semap_add_plugin(${target}): CATEGORY ${P_CATEGORY} is not one of solver, inference, "
+                        "partitioner")
   endif()
   if(NOT P_NAME)
     set(P_NAME ${target})
@@ -56,7 +64,7 @@ function(semap_add_plugin target)
       add_dependencies(${target} semap-manifest)
     endif()
     add_custom_command(TARGET ${target} POST_BUILD
-      COMMAND ${manifest_tool} $<TARGET_FILE:${target}>
+      COMMAND ${manifest_tool} $<TARGET_FILE:${target}> --category ${P_CATEGORY} --name ${P_NAME}
       COMMENT "Writing manifest of plugin ${P_NAME}")
   endif()
   if(NOT P_NO_INSTALL AND DEFINED SEMAP_PLUGIN_INSTALL_DIR)

@@ -30,7 +30,7 @@ class BlindSolver : public semap::Solver {
                            const semap::pomdp::Termination& termination, uint64_t /*seed*/,
                            const ProgressCallback& progress) override {
     semap::pomdp::Stopwatch clock;
-    const double epsilon = params().has("epsilon") ? params().getReal("epsilon") : 1e-6;
+    const double epsilon = params().getReal("epsilon");  // every declared parameter is set, defaults filled in
     const int S = model.numStates(), A = model.numActions();
     semap::SolveResult result;
     // start from the worst value so every iterate is a lower bound (anytime)

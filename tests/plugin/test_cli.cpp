@@ -601,6 +601,27 @@ TEST(Cli, APluginThrowingANonStandardExceptionIsReportedNotFatal) {
   EXPECT_EQ(WEXITSTATUS(status), 1);
 }
 
+// semap_add_plugin passes its CATEGORY and NAME to semap-manifest, which
+// refuses a descriptor that says otherwise (audit T: NAME zone gave
+// libsemap-zone.so listed as 'radius', and CATEGORY was not read at all).
+TEST(Cli, TheManifestToolHoldsAPluginToItsBuildsNameAndCategory) {
+  semap::test::PluginFolder folder;  // holds the fixture solver 'fixture' and its manifest
+  const std::string lib = "'" + (folder.dir / "libsemap-fixture.so").string() + "'";
+  CliRun right = shell("'" SEMAP_MANIFEST_TOOL "' " + lib + " --category solver --name fixture 2>&1");
+  EXPECT_EQ(right.rc, 0) << right.out;
+  CliRun name = shell("'" SEMAP_MANIFEST_TOOL "' " + lib + " --category solver --name zone 2>&1");
+  EXPECT_EQ(name.rc, 1) << name.out;
+  EXPECT_THAT(name.out, HasSubstr("semap_add_plugin says solver plugin 'zone', the plugin's descriptor "
+                                  "(SEMAP_EXPORT_PLUGIN) solver plugin 'fixture'; make them agree"));
+  CliRun category = shell("'" SEMAP_MANIFEST_TOOL "' " + lib + " --category partitioner --name fixture 2>&1");
+  EXPECT_EQ(category.rc, 1) << category.out;
+  EXPECT_THAT(category.out, HasSubstr("says partitioner plugin 'fixture'"));
+  CliRun help = shell("'" SEMAP_MANIFEST_TOOL "' --help 2>&1");
+  EXPECT_EQ(help.rc, 0) << help.out;
+  EXPECT_THAT(help.out, HasSubstr("usage: semap-manifest PLUGIN.so"));
+  EXPECT_EQ(shell("'" SEMAP_MANIFEST_TOOL "' 2>&1").rc, 2);
+}
+
 TEST(Cli, CompileWithASamplingBackendFollowsTheSeed) {
   // the detection tables of the models are sampled: on the seed of --seed, as
   // in `semap run` (the backend ran on seed 0 whatever --seed said)
@@ -877,4 +898,23 @@ TEST(Cli, CountFlagsAndCategoriesOutOfRangeAreUsageErrors) {
     EXPECT_THAT(r.out, HasSubstr(says)) << args;
   }
   EXPECT_EQ(semapCli("prob '" + program + "' --max-answers 100000", SEMAP_PLUGIN_DIR).rc, 0);
+}
+
+// A SEMAP_PLUGIN_PATH entry that is no folder (a typo, the .so itself) is
+// said beside "no plugin named ...", and warned about by `semap plugins`,
+// with the folders searched (audit T: only "no plugin named 'radius'").
+TEST(Cli, ASearchPathEntryThatIsNoFolderIsSaid) {
+  semap::test::PluginFolder folder;
+  const std::string missing = (folder.dir / "biuld" / "plugins").string();
+  const std::string file = (folder.dir / "libsemap-fixture.so").string();
+  const std::string path = std::string(SEMAP_PLUGIN_DIR) + ":" + missing + ":" + file;
+  CliRun r = semapCli("stats " SEMAP_SOURCE_DIR "/examples/apartment/static.world --partitioner radius", path);
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("no partitioner plugin named 'radius'"));
+  EXPECT_THAT(r.out, HasSubstr("; searched " SEMAP_PLUGIN_DIR));
+  EXPECT_THAT(r.out, HasSubstr("SEMAP_PLUGIN_PATH names " + missing + ", which does not exist"));
+  EXPECT_THAT(r.out, HasSubstr("SEMAP_PLUGIN_PATH names " + file + ", which is not a folder"));
+  CliRun list = semapCli("plugins --category partitioner", path);
+  EXPECT_EQ(list.rc, 0) << list.out;
+  EXPECT_THAT(list.out, HasSubstr("SEMAP_PLUGIN_PATH names " + missing + ", which does not exist"));
 }

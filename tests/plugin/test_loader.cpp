@@ -224,7 +224,7 @@ TEST(Loader, ManifestRoundTripsEveryField) {
   ASSERT_EQ(back.parameters.size(), 5u);
   EXPECT_EQ(back.parameters[0].name, "fail");
   EXPECT_EQ(back.parameters[0].type, ParamType::Choice);
-  EXPECT_EQ(back.parameters[0].choices.size(), 9u);
+  EXPECT_EQ(back.parameters[0].choices.size(), 11u);
   EXPECT_EQ(back.parameters[4].name, "policy");
   EXPECT_EQ(back.parameters[1].type, ParamType::Int);
   EXPECT_EQ(std::get<int64_t>(back.parameters[1].defaultValue), 42);
@@ -307,6 +307,25 @@ TEST(Guard, ForeignExceptionsBecomePluginErrorsNamingThePlugin) {
   } catch (const Error& e) {
     FAIL() << "not a PluginError: " << e.what();
   }
+  params.set("fail", std::string("interrupted"));  // a limit's Interrupted let out: its bug, said as such
+  solver->configure(params);
+  try {
+    solver->solve(m, m.initialBelief, {}, 1);
+    FAIL();
+  } catch (const PluginError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("plugin 'fixture': solve() let semap::Interrupted escape (stopped in set-up): "
+                                    "catch it where the limit stops the work"));
+    EXPECT_THAT(e.what(), HasSubstr("semap::stoppedDuringSetUp"));
+  }
+  params.set("fail", std::string("refuse"));  // configure() refusing a combination: bad input, with the plugin's name
+  try {
+    solver->configure(params);
+    FAIL();
+  } catch (const PluginError& e) {
+    FAIL() << "a refusal in configure() taken for the plugin's bug: " << e.what();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("plugin 'fixture': fail = refuse is refused with answer = 42"));
+  }
   params.set("fail", std::string("error"));  // a kernel type misused inside the plugin: its bug, not bad input
   solver->configure(params);
   try {
@@ -315,7 +334,7 @@ TEST(Guard, ForeignExceptionsBecomePluginErrorsNamingThePlugin) {
   } catch (const PluginError& e) {
     EXPECT_EQ(e.plugin(), "fixture");
     EXPECT_THAT(e.what(), HasSubstr("plugin 'fixture': solve() threw semap::Error: "));
-    EXPECT_THAT(e.what(), HasSubstr("no_such_parameter"));
+    EXPECT_THAT(e.what(), HasSubstr("parameter 'no_such_parameter' is not declared (declared: "));
   }
   params.set("fail", std::string("bad-policy"));
   solver->configure(params);

@@ -72,7 +72,7 @@ TEST(Parameters, ParamSetDefaultsAndTypedAccess) {
     set.getInt("m");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("parameter 'm' is not set; did you mean 'n'?"));
+    EXPECT_THAT(e.what(), HasSubstr("parameter 'm' is not declared (declared: n, s, x); did you mean 'n'?"));
   }
 }
 

@@ -67,10 +67,13 @@ world=$(dirname "$example")/apartment/static.world
 out=$("$prefix/bin/semap" --set partitioner.prefix=p_ stats "$world" --partitioner per-placement)
 grep -q "^p_kitchen_table " <<<"$out" || { echo "$out"; echo "per-placement did not partition"; exit 1; }
 
-echo "== the installed conformance suites pass on them"
-# the blind policy is a lower bound, not the optimum tiger.95's value test asks for
-SEMAP_CONFORMANCE_DIR=$work/build/plugins "$prefix/bin/semap-conformance" \
-  --gtest_filter='-*.SolvesTigerWithinHalfAPercent/*' >"$work/conformance.log" 2>&1 ||
+echo "== the installed conformance suites pass on them, as the project's own test"
+# the example's add_test runs \${SEMAP_CONFORMANCE_PROGRAM}, which the package
+# config sets (it pointed at /usr/bin until 2026-12-25: a dependency's config
+# had reset PACKAGE_PREFIX_DIR); ctest -V prints each test's output
+grep -q "\"$prefix/bin/semap-conformance\"" "$work/build/CTestTestfile.cmake" ||
+  { cat "$work/build/CTestTestfile.cmake"; echo "SEMAP_CONFORMANCE_PROGRAM is not the installed program"; exit 1; }
+"$(dirname "$cmake")/ctest" --test-dir "$work/build" -V >"$work/conformance.log" 2>&1 ||
   { cat "$work/conformance.log"; exit 1; }
 for suite in SolverConformance InferenceConformance PartitionerConformance; do
   grep -q "OK \] Plugins/$suite\." "$work/conformance.log" || { cat "$work/conformance.log"; echo "$suite did not run"; exit 1; }

@@ -67,13 +67,21 @@ auto guarded(const std::string& plugin, const char* call, F&& f) -> decltype(f()
   } catch (const PluginError& e) {
     throw PluginError::withMessage(e.plugin(), e.what());
   } catch (const InputError& e) {
-    throw InputError(e.what());
+    // a refusal of the plugin's own settings, or of the world it partitions,
+    // names no file: the plugin's name says whose it is
+    const std::string c = call, what = e.what();
+    const bool named = what.compare(0, plugin.size() + 2, plugin + ": ") == 0;  // "cluster: max_states = 3 ..."
+    throw InputError((c == "configure()" || c == "partition()") && !named ? naming(plugin, what) : what);
   } catch (const PrecisionError& e) {
     throw PrecisionError(naming(plugin, e.what()));
   } catch (const ImpossibleEvidence& e) {
     throw ImpossibleEvidence(naming(plugin, e.what()));
   } catch (const ModelError& e) {
     throw ModelError(naming(plugin, e.what()));
+  } catch (const Interrupted& e) {
+    throw PluginError(plugin, std::string(call) + " let semap::Interrupted escape (" + e.what() +
+                                  "): catch it where the limit stops the work and return the best result so far (a "
+                                  "solver stopped in its set-up: semap::stoppedDuringSetUp)");
   } catch (const Error& e) {
     throw PluginError(plugin, std::string(call) + " threw semap::Error: " + e.what());
   } catch (const std::bad_alloc&) {

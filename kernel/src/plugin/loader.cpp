@@ -51,6 +51,29 @@ void addUnique(std::vector<fs::path>& out, const fs::path& p) {
 
 }  // namespace
 
+std::vector<std::string> pluginPathProblems() {
+  std::vector<std::string> out;
+  const char* env = std::getenv("SEMAP_PLUGIN_PATH");
+  if (!env) return out;
+  const std::string s(env);
+  for (size_t start = 0; start <= s.size();) {
+    size_t end = s.find(':', start);
+    if (end == std::string::npos) end = s.size();
+    if (end > start) {
+      const fs::path entry = s.substr(start, end - start);
+      std::error_code ec;
+      const auto status = fs::status(entry, ec);
+      if (!fs::exists(status))
+        out.push_back("SEMAP_PLUGIN_PATH names " + entry.string() + ", which does not exist");
+      else if (!fs::is_directory(status))
+        out.push_back("SEMAP_PLUGIN_PATH names " + entry.string() +
+                      ", which is not a folder (name the folder that holds the libsemap-*.so files)");
+    }
+    start = end + 1;
+  }
+  return out;
+}
+
 std::vector<fs::path> pluginSearchPath() {
   std::vector<fs::path> out;
   if (const char* env = std::getenv("SEMAP_PLUGIN_PATH")) {
@@ -572,6 +595,11 @@ Described describeLoaded(const fs::path& file) {
                                      f + ": plugin '" + m.name + "' declares parameter '" + p.name + "', " + *why);
     if (!names.insert(p.name).second)
       throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "' declares parameter '" + p.name + "' twice");
+    // `semap plugins` shows the help to users; the conformance suite asked for it, the build did not
+    if (p.help.find_first_not_of(" \t\n") == std::string::npos)
+      throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "': parameter '" + p.name +
+                                                 "' has no help text (the last argument of ParamSpec::...: what it "
+                                                 "does, for `semap plugins`)");
     if (p.type == ParamType::Choice && p.choices.empty())
       throw PluginError::withMessage(m.name, f + ": plugin '" + m.name + "': choice parameter '" + p.name + "' has no choices");
     ParamValue v = p.defaultValue;
@@ -714,6 +742,7 @@ PluginManifest findPlugin(Category category, const std::string& name, const std:
     for (const auto& n : sameCategory) msg += " " + n;
   }
   msg += "; searched " + (dirs.empty() ? std::string("nothing") : dirs) + ", set SEMAP_PLUGIN_PATH to add folders)";
+  for (const auto& p : pluginPathProblems()) msg += "; " + p;
   // a library of that name that was skipped: say which and why
   for (const auto& p : scan.problems)
     if (p.file.stem() == "libsemap-" + name) msg += "; " + p.message;

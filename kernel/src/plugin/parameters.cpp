@@ -154,7 +154,12 @@ const ParamValue& lookup(const std::map<std::string, ParamValue>& values, const 
     std::vector<std::string> names;
     for (const auto& kv : values) names.push_back(kv.first);
     std::string hint = didYouMean(name, names);
-    throw Error("parameter '" + name + "' is not set" + (hint.empty() ? "" : "; " + hint));
+    // a ParamSet holds every declared parameter (defaults filled in): a name
+    // it lacks is one the code reads without declaring it, a typo most often
+    std::string declared;
+    for (const auto& n : names) declared += (declared.empty() ? "" : ", ") + n;
+    throw Error("parameter '" + name + "' is not declared (declared: " + (declared.empty() ? "none" : declared) + ")" +
+                (hint.empty() ? "" : "; " + hint));
   }
   return it->second;
 }

@@ -149,6 +149,7 @@ void registerPluginCommands(CLI::App& app, GlobalOptions& options) {
     // Files that make no plugin entry: a warning when listing; under --check a
     // failure, since what is there cannot be checked (the category of a
     // library without a manifest is unknown, so --category does not hide it).
+    for (const auto& problem : pluginPathProblems()) log::warn("{}", problem);
     for (const auto& problem : scan.problems) log::warn("{}", check ? checkProblem(problem) : problem.message);
     bool anyRefused = check && !scan.problems.empty();
     std::vector<std::string> status(found.size());

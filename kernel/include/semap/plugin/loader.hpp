@@ -32,6 +32,11 @@ struct PluginManifest {
 /// the build tree's plugin folder next to the running program, and the
 /// install prefix's lib/semap/plugins.
 std::vector<std::filesystem::path> pluginSearchPath();
+/// What is wrong with the folders SEMAP_PLUGIN_PATH names, one line each
+/// ("SEMAP_PLUGIN_PATH names /x/biuld/plugins, which does not exist"): a
+/// typo there otherwise shows only as "no plugin named ...". Empty when
+/// every entry is a folder.
+std::vector<std::string> pluginPathProblems();
 
 /// A file in a plugin folder that does not make a usable plugin entry.
 struct PluginProblem {

@@ -53,7 +53,9 @@ class SEMAP_VISIBLE Plugin {
   /// The parameters this plugin accepts.
   virtual std::vector<ParamSpec> parameters() const { return {}; }
   /// Receives validated values for every declared parameter (defaults filled
-  /// in). Called once before use; may throw Error on a combination it refuses.
+  /// in). Called once before use; a combination of values it refuses is an
+  /// InputError (exit 1, shown with the plugin's name), never a plain Error
+  /// (which the kernel takes for the plugin's bug, exit 3).
   virtual void configure(const ParamSet& params) { params_ = params; }
   /// The values configure() received.
   const ParamSet& params() const { return params_; }
