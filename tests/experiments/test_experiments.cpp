@@ -155,6 +155,9 @@ TEST(Experiments, RobustnessWithTwiceTheErrorsStaysClose) {
   const double e2 = std::stod(rows[1].at("mean_hellinger"));
   EXPECT_LT(e1, 0.6);
   EXPECT_LT(e2 - e1, 0.15) << "E = 1: " << e1 << ", E = 2: " << e2;
+  const auto manifest = nlohmann::json::parse(readText(out + "/manifest.json"));
+  EXPECT_EQ(manifest.at("error_factors"), nlohmann::json({1.0, 2.0}));
+  EXPECT_FALSE(manifest.contains("error_factor")) << "no single E: the sweep ran two";
 }
 
 // The camera's consistency test tells a wrong sensor model from a right one:
@@ -955,6 +958,9 @@ TEST(Experiments, TheManifestListsTheOutputsWrittenAndNoOthers) {
       EXPECT_TRUE(fs::exists(moved + "/hellinger.png"));
       const std::string title = readText(moved + "/plots.gp");
       EXPECT_NE(title.find("scenario static, E = 1 (cf. Fig. 4a): Hellinger"), std::string::npos) << title;
+      // axis labels are text, not gnuplot's enhanced markup (move_cost is no subscript), and x spans the data
+      EXPECT_NE(title.find("set xlabel 'step' noenhanced"), std::string::npos) << title;
+      EXPECT_NE(title.find("set autoscale xfix"), std::string::npos) << title;
     }
   }
 }

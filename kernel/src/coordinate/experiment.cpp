@@ -756,6 +756,7 @@ std::vector<SweepPoint> runSweep(const std::string& worldPath, const ExperimentO
   });
   nlohmann::json manifest = manifestBase(prepared, options, worldPath);
   manifest["kind"] = "sweep";
+  manifest.erase("error_factor");  // the world's E, which no run of the sweep used (audit S)
   manifest["error_factors"] = errorFactors;
   manifest["seeds"] = seeds;
   nlohmann::json res = nlohmann::json::array();

@@ -159,7 +159,13 @@ bool drawPlots(const std::string& folder, const std::vector<PlotSpec>& plots) {
           gp << "set terminal svg size 900,480 enhanced dynamic font 'sans,10'\n";
         gp << "set output '" << p.stem << "." << format << "'\n";
         gp << "set title \"" << p.title << "\" noenhanced\n";
-        gp << "set xlabel '" << p.xlabel << "'\nset ylabel '" << p.ylabel << "'\n";
+        // the x label is a name (a parameter's: 'move_cost' is no subscript; audit S
+        // found "move" with "c" below), the y label may be markup (V_n(b^n))
+        gp << "set xlabel '" << p.xlabel << "' noenhanced\nset ylabel '" << p.ylabel << "'\n";
+        // x spans the data, not the next tic (a 260-step run drawn to 300); error
+        // bars at the ends get a margin instead of sitting on the frame
+        gp << "set autoscale xfix\n"
+           << (p.errorBars ? "set offsets graph 0.05, graph 0.05, 0, 0\n" : "set offsets 0, 0, 0, 0\n");
         if (p.ymax > p.ymin)
           gp << "set yrange [" << p.ymin << ":" << p.ymax << "]\n";
         else
