@@ -426,5 +426,9 @@ TEST(Compiler, APartitionTooLargeToBuildIsRefusedBeforeAnyInference) {
     EXPECT_NE(std::string(e.what()).find("partition 'hall' has more than 2000000 joint states (40 x 41 x 41"),
               std::string::npos)
         << e.what();
+    // the remedy for a plugin's partitions too (audit T: only the DSL's was named)
+    EXPECT_NE(std::string(e.what()).find("a partitioner plugin's by its parameters, e.g. cluster's max_states"),
+              std::string::npos)
+        << e.what();
   }
 }

@@ -523,3 +523,16 @@ TEST(DslLineEnds, TheProblogReaderEndsLinesAtLoneCarriageReturns) {
 }
 
 }  // namespace
+
+// A name forgotten at the end of a line is one error at the next line's
+// keyword, whose hint says where the name goes; the statement after it is
+// read whole (the bad corpus's name_forgotten_before_statement.world).
+TEST(DslDiagnostics, ANameForgottenAtTheEndOfALineIsOneErrorThatSaysWhere) {
+  DiagnosticSink sink;
+  loadWorldFromString("room kitchen { placement a at (1, 1) }\nplacement p in\nobject mug kind mug volume 0.3 l\n",
+                      "forgot.world", sink);
+  ASSERT_EQ(sink.errorCount(), 1u) << sink.renderToString();
+  EXPECT_EQ(sink.diagnostics()[0].location.line, 3);
+  EXPECT_EQ(sink.diagnostics()[0].hint, "the name is missing at the end of line 2, after 'in'")
+      << sink.renderToString();
+}

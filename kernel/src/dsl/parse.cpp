@@ -256,6 +256,10 @@ class CollectingListener : public antlr4::BaseErrorListener {
         antlr4::Token* before = tokens->get(offending->getTokenIndex() - 1);
         if (before && before->getType() == P::ID && before->getLine() == offending->getLine())
           hint += "; did you mean '" + before->getText() + "_" + got + "'?";
+        // a keyword opening the next line: the name was forgotten at the end of the last
+        if (before && before->getLine() < offending->getLine())
+          hint = "the name is missing at the end of line " + std::to_string(before->getLine()) + ", after " +
+                 quoteToken(before->getText());
       }
     }
     sink_.error(loc, message, hint);
@@ -304,12 +308,24 @@ class WorldErrorStrategy : public antlr4::DefaultErrorStrategy {
   /// line after it (audit R). A keyword whose next token does not fit
   /// (`placement p in` + newline + `object mug ...`: a name forgotten) is
   /// left to ANTLR, which reads the next statement whole.
+  ///
+  /// A name forgotten at the end of a line, before the next statement
+  /// (`placement p in` + newline + `object mug ...`): the statement is given
+  /// up there, so the next one is read whole (ANTLR deleted the keyword and
+  /// took `mug` for the room, then refused `kind`).
   antlr4::Token* recoverInline(antlr4::Parser* parser) override {
     antlr4::TokenStream* tokens = parser->getTokenStream();
     antlr4::Token* current = parser->getCurrentToken();
     const std::string literal = parser->getVocabulary().getLiteralName(current->getType());
     const bool wordKeyword = literal.size() > 2 && std::isalpha(static_cast<unsigned char>(literal[1]));
-    if (wordKeyword && parser->getExpectedTokens().contains(static_cast<size_t>(P::ID))) {
+    const bool expectsName = parser->getExpectedTokens().contains(static_cast<size_t>(P::ID));
+    antlr4::Token* previous = tokens->LT(-1);
+    if (wordKeyword && expectsName && previous && previous->getLine() < current->getLine()) {
+      const antlr4::atn::ATN& atn = parser->getATN();
+      if (atn.nextTokens(atn.ruleToStartState[P::RuleStatement]).contains(current->getType()))
+        throw antlr4::InputMismatchException(parser);  // reported, then recover() stops at the statement
+    }
+    if (wordKeyword && expectsName) {
       const antlr4::atn::ATN& atn = parser->getATN();
       antlr4::atn::ATNState* state = atn.states[parser->getState()];
       if (!state->transitions.empty()) {

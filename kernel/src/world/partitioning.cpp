@@ -230,7 +230,8 @@ std::optional<std::string> tooManyStates(const WorldModel& world, const Partitio
          (world.objective.kind == Objective::Kind::Task ? " values of robot_at, the object factors and the gripper"
                                                         : " values of robot_at and the object factors") +
          "); split it into smaller partitions (`partition NAME { ... }` or `partitions by ...`, "
-         "docs/dsl-reference.md)";
+         "docs/dsl-reference.md; a partitioner plugin's by its parameters, e.g. cluster's max_states: "
+         "semap plugins --category partitioner)";
 }
 
 bool mayHoldAnObject(const WorldModel& world, const Partition& partition) {
