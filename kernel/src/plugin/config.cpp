@@ -265,13 +265,9 @@ class Builder {
       if (it != nameEntry.end()) {
         const Entry& e = *it->second;
         std::string name;
-        if (e.fromOverride) {
-          // quotes optional, as for every string value of --set (parseParam)
-          name = e.text;
-          if (name.size() >= 2 &&
-              ((name.front() == '"' && name.back() == '"') || (name.front() == '\'' && name.back() == '\'')))
-            name = name.substr(1, name.size() - 2);
-        } else if (e.value && std::holds_alternative<std::string>(*e.value))
+        if (e.fromOverride)
+          name = unquotedValue(e.text);  // quotes optional, as for every string value of --set
+        else if (e.value && std::holds_alternative<std::string>(*e.value))
           name = std::get<std::string>(*e.value);
         else {
           sink.error(e.location, "'" + std::string(section) + ".name' must be a string, the name of a " + section +

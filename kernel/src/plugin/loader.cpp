@@ -49,43 +49,40 @@ void addUnique(std::vector<fs::path>& out, const fs::path& p) {
   if (std::find(out.begin(), out.end(), norm) == out.end()) out.push_back(norm);
 }
 
-}  // namespace
-
-std::vector<std::string> pluginPathProblems() {
-  std::vector<std::string> out;
+/// The folders $SEMAP_PLUGIN_PATH names (':'-separated, empty entries skipped), in order.
+std::vector<fs::path> pluginPathEntries() {
+  std::vector<fs::path> out;
   const char* env = std::getenv("SEMAP_PLUGIN_PATH");
   if (!env) return out;
   const std::string s(env);
   for (size_t start = 0; start <= s.size();) {
     size_t end = s.find(':', start);
     if (end == std::string::npos) end = s.size();
-    if (end > start) {
-      const fs::path entry = s.substr(start, end - start);
-      std::error_code ec;
-      const auto status = fs::status(entry, ec);
-      if (!fs::exists(status))
-        out.push_back("SEMAP_PLUGIN_PATH names " + entry.string() + ", which does not exist");
-      else if (!fs::is_directory(status))
-        out.push_back("SEMAP_PLUGIN_PATH names " + entry.string() +
-                      ", which is not a folder (name the folder that holds the libsemap-*.so files)");
-    }
+    if (end > start) out.emplace_back(s.substr(start, end - start));
     start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> pluginPathProblems() {
+  std::vector<std::string> out;
+  for (const fs::path& entry : pluginPathEntries()) {
+    std::error_code ec;
+    const auto status = fs::status(entry, ec);
+    if (!fs::exists(status))
+      out.push_back("SEMAP_PLUGIN_PATH names " + entry.string() + ", which does not exist");
+    else if (!fs::is_directory(status))
+      out.push_back("SEMAP_PLUGIN_PATH names " + entry.string() +
+                    ", which is not a folder (name the folder that holds the libsemap-*.so files)");
   }
   return out;
 }
 
 std::vector<fs::path> pluginSearchPath() {
   std::vector<fs::path> out;
-  if (const char* env = std::getenv("SEMAP_PLUGIN_PATH")) {
-    std::string s(env);
-    size_t start = 0;
-    while (start <= s.size()) {
-      size_t end = s.find(':', start);
-      if (end == std::string::npos) end = s.size();
-      if (end > start) addUnique(out, fs::path(s.substr(start, end - start)));
-      start = end + 1;
-    }
-  }
+  for (const fs::path& entry : pluginPathEntries()) addUnique(out, entry);
   // The running program: <build>/bin/semap -> <build>/lib/semap/plugins, and
   // the same for <prefix>/bin/semap.
   try {

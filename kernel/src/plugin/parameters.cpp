@@ -234,6 +234,12 @@ std::optional<std::string> checkParam(const ParamSpec& spec, ParamValue& value) 
   return who + " has an unknown type";
 }
 
+std::string unquotedValue(const std::string& text) {
+  const bool quoted = text.size() >= 2 &&
+                      ((text.front() == '"' && text.back() == '"') || (text.front() == '\'' && text.back() == '\''));
+  return quoted ? text.substr(1, text.size() - 2) : text;
+}
+
 std::optional<std::string> parseParam(const ParamSpec& spec, const std::string& text, ParamValue& out) {
   const std::string who = "parameter '" + spec.name + "'";
   switch (spec.type) {
@@ -268,13 +274,9 @@ std::optional<std::string> parseParam(const ParamSpec& spec, const std::string& 
       break;
     }
     case ParamType::String:
-    case ParamType::Choice: {
-      std::string t = text;
-      if (t.size() >= 2 && ((t.front() == '"' && t.back() == '"') || (t.front() == '\'' && t.back() == '\'')))
-        t = t.substr(1, t.size() - 2);
-      out = t;
+    case ParamType::Choice:
+      out = unquotedValue(text);
       break;
-    }
   }
   return checkParam(spec, out);
 }

@@ -66,5 +66,8 @@ std::optional<std::string> checkParam(const ParamSpec& spec, ParamValue& value);
 /// Parses a command-line text ("true", "12", "0.5", "sarsop") as a value of
 /// spec's type; returns the error sentence on failure.
 std::optional<std::string> parseParam(const ParamSpec& spec, const std::string& text, ParamValue& out);
+/// A string value as written on a command line (`--set k="v"`): without one
+/// pair of enclosing double or single quotes, if it has them.
+std::string unquotedValue(const std::string& text);
 
 }  // namespace semap
