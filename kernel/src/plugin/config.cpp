@@ -449,11 +449,8 @@ class Builder {
       }
     std::string known;
     for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-    std::string dirs;
-    for (const auto& d : pluginSearchPath()) dirs += (dirs.empty() ? "" : ":") + d.string();
-    msg += (names.empty() ? " (no " + section + " plugins found" : " (available: " + known) + "; searched " +
-           (dirs.empty() ? std::string("nothing") : dirs) + ", set SEMAP_PLUGIN_PATH to add folders)";
-    for (const auto& p : pluginPathProblems()) msg += "; " + p;
+    msg += (names.empty() ? " (no " + section + " plugins found" : " (available: " + known) + "; " +
+           searchedFoldersText(pluginSearchPath());
     // a library of that name that was skipped (no manifest, ...): say which and why, as findPlugin does
     for (const auto& problem : scanPluginFolders(pluginSearchPath()).problems)
       if (problem.file.stem() == "libsemap-" + sel.name) msg += "; " + problem.message;

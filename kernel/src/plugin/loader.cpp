@@ -80,6 +80,15 @@ std::vector<std::string> pluginPathProblems() {
   return out;
 }
 
+std::string searchedFoldersText(const std::vector<fs::path>& searchPath) {
+  std::string dirs;
+  for (const auto& d : searchPath) dirs += (dirs.empty() ? "" : ":") + d.string();
+  std::string text =
+      "searched " + (dirs.empty() ? std::string("nothing") : dirs) + ", set SEMAP_PLUGIN_PATH to add folders)";
+  for (const auto& p : pluginPathProblems()) text += "; " + p;
+  return text;
+}
+
 std::vector<fs::path> pluginSearchPath() {
   std::vector<fs::path> out;
   for (const fs::path& entry : pluginPathEntries()) addUnique(out, entry);
@@ -725,10 +734,8 @@ PluginManifest findPlugin(Category category, const std::string& name, const std:
   }
   for (const auto& m : all)
     if (m.name == name)
-      throw PluginError::withMessage(name, "'" + name + "' is a " + toString(m.category) + " plugin, not a " +
-                                               toString(category) + " plugin");
-  std::string dirs;
-  for (const auto& d : searchPath) dirs += (dirs.empty() ? "" : ":") + d.string();
+      throw PluginError::withMessage(
+          name, "'" + name + "' is a " + toString(m.category) + " plugin, not a " + toString(category) + " plugin");
   std::string msg = "no " + toString(category) + " plugin named '" + name + "'";
   std::string hint = didYouMeanPluginName(name, sameCategory);
   if (!hint.empty()) msg += "; " + hint;
@@ -738,8 +745,7 @@ PluginManifest findPlugin(Category category, const std::string& name, const std:
     msg += " (available:";
     for (const auto& n : sameCategory) msg += " " + n;
   }
-  msg += "; searched " + (dirs.empty() ? std::string("nothing") : dirs) + ", set SEMAP_PLUGIN_PATH to add folders)";
-  for (const auto& p : pluginPathProblems()) msg += "; " + p;
+  msg += "; " + searchedFoldersText(searchPath);
   // a library of that name that was skipped: say which and why
   for (const auto& p : scan.problems)
     if (p.file.stem() == "libsemap-" + name) msg += "; " + p.message;

@@ -37,6 +37,10 @@ std::vector<std::filesystem::path> pluginSearchPath();
 /// typo there otherwise shows only as "no plugin named ...". Empty when
 /// every entry is a folder.
 std::vector<std::string> pluginPathProblems();
+/// The tail of a "no plugin named ..." message, after its open parenthesis:
+/// "searched A:B, set SEMAP_PLUGIN_PATH to add folders)" and then
+/// "; <problem>" for each of pluginPathProblems().
+std::string searchedFoldersText(const std::vector<std::filesystem::path>& searchPath);
 
 /// A file in a plugin folder that does not make a usable plugin entry.
 struct PluginProblem {
